@@ -1,0 +1,177 @@
+"""The error hierarchy of the whole project.
+
+Every error raised on purpose derives from :class:`NicuArmError`. Leaves also inherit the matching
+built-in exception, so a caller may catch either ``BusTimeoutError`` or plain ``TimeoutError``.
+Messages say what happened and what to do next.
+
+``hal`` sits at the bottom of the stack, so the base class lives here; ``nicu_arm`` adds its own
+leaves (safety, calibration) on top of it.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "AngleLimitError",
+    "BusError",
+    "BusTimeoutError",
+    "ChecksumError",
+    "ConfigError",
+    "InputVoltageError",
+    "InstructionError",
+    "NicuArmError",
+    "NotConnectedError",
+    "OverheatingError",
+    "OverloadError",
+    "ProtocolError",
+    "RangeError",
+    "ServoChecksumError",
+    "ServoError",
+    "WrongModelError",
+    "servo_error_from_bits",
+]
+
+
+class NicuArmError(Exception):
+    """Base of every error this project raises on purpose."""
+
+
+class ConfigError(NicuArmError, ValueError):
+    """A YAML file (control table, robot config, calibration) is malformed.
+
+    ``path`` is the file, ``field`` the dotted location of the bad entry inside it.
+    """
+
+    def __init__(self, path: str, field: str, problem: str) -> None:
+        self.path = path
+        self.field = field
+        self.problem = problem
+        super().__init__(f"{path}: {field}: {problem}")
+
+
+class NotConnectedError(NicuArmError, ConnectionError):
+    """The port cannot be opened, or was used after it was closed."""
+
+
+class BusError(NicuArmError):
+    """A transaction on the Dynamixel bus failed."""
+
+
+class BusTimeoutError(BusError, TimeoutError):
+    """No (complete) status packet arrived before the packet timeout."""
+
+
+class ProtocolError(BusError, ValueError):
+    """A status packet arrived but is malformed (wrong ID, wrong length, bad header)."""
+
+
+class ChecksumError(ProtocolError):
+    """A status packet arrived whose checksum does not match: the reply was corrupted."""
+
+
+class WrongModelError(NicuArmError, ValueError):
+    """The servo at an ID reports another model number than the configuration expects."""
+
+
+class ServoError(BusError):
+    """The servo answered with one or more error bits set in its status packet.
+
+    ``servo_id`` is the servo's ID and ``bits`` the raw error byte (Protocol 1.0).
+    """
+
+    bit: int = 0xFF
+    meaning = "servo error"
+    advice = "check the servo and its configuration"
+
+    def __init__(self, servo_id: int, bits: int, context: str = "") -> None:
+        self.servo_id = servo_id
+        self.bits = bits
+        names = ", ".join(describe_error_bits(bits)) or "no error bit"
+        where = f" during {context}" if context else ""
+        super().__init__(
+            f"servo {servo_id} reported {names} (error byte 0x{bits:02X}){where}: {self.advice}"
+        )
+
+
+class InputVoltageError(ServoError):
+    """Bit 0: the supply voltage is outside the Min/Max Voltage Limit."""
+
+    bit = 0x01
+    meaning = "input voltage error"
+    advice = "check the power supply against the servo's Min/Max Voltage Limit"
+
+
+class AngleLimitError(ServoError):
+    """Bit 1: Goal Position was outside the CW/CCW Angle Limits and was not taken."""
+
+    bit = 0x02
+    meaning = "angle limit error"
+    advice = "the goal lies outside the servo's CW/CCW Angle Limits; command a goal inside them"
+
+
+class OverheatingError(ServoError):
+    """Bit 2: the internal temperature is above the Temperature Limit."""
+
+    bit = 0x04
+    meaning = "overheating error"
+    advice = "torque is off; let the servo cool down and reduce its load before re-enabling"
+
+
+class RangeError(ServoError):
+    """Bit 3: a value or address outside the valid range (or a write to a read-only register)."""
+
+    bit = 0x08
+    meaning = "range error"
+    advice = "the instruction used an address or value outside the control table's valid range"
+
+
+class ServoChecksumError(ServoError):
+    """Bit 4: the servo received an instruction packet with a wrong checksum."""
+
+    bit = 0x10
+    meaning = "checksum error"
+    advice = "the servo received a corrupted packet; check cabling and baud rate"
+
+
+class OverloadError(ServoError):
+    """Bit 5: the load cannot be controlled with the set Torque Limit."""
+
+    bit = 0x20
+    meaning = "overload error"
+    advice = "torque is off; remove the obstruction, then write a non-zero Torque Limit"
+
+
+class InstructionError(ServoError):
+    """Bit 6: an undefined instruction, or ACTION without a registered REG_WRITE."""
+
+    bit = 0x40
+    meaning = "instruction error"
+    advice = "the servo did not understand the instruction (ACTION without REG_WRITE?)"
+
+
+# Most serious first: the first matching class names the exception that is raised.
+_BY_SEVERITY: tuple[type[ServoError], ...] = (
+    OverloadError,
+    OverheatingError,
+    InputVoltageError,
+    AngleLimitError,
+    RangeError,
+    ServoChecksumError,
+    InstructionError,
+)
+
+
+def describe_error_bits(bits: int) -> list[str]:
+    """Human-readable names of the error bits set in a Protocol 1.0 error byte."""
+    return [cls.meaning for cls in sorted(_BY_SEVERITY, key=lambda c: c.bit) if bits & cls.bit]
+
+
+def servo_error_from_bits(servo_id: int, bits: int, context: str = "") -> ServoError:
+    """The exception for a status error byte: the class of its most serious bit.
+
+    The returned exception carries all bits in ``bits``; callers that care about several bits
+    inspect it rather than the class.
+    """
+    for cls in _BY_SEVERITY:
+        if bits & cls.bit:
+            return cls(servo_id, bits, context)
+    return ServoError(servo_id, bits, context)
