@@ -1,0 +1,130 @@
+"""Ports the dynamixel_sdk packet handler reads and writes: a serial device or a virtual bus.
+
+:class:`VirtualPortHandler` is a ``dynamixel_sdk.PortHandler`` backed by a
+:class:`~hal.virtual.bus.VirtualBus` in the same process. The SDK measures its packet timeouts
+with :meth:`getCurrentTime`; here that is the bus's simulated clock, and a read that finds no byte
+lets simulated time pass up to the next reply byte (or the packet timeout). So an absent servo
+costs a few simulated milliseconds and microseconds of wall time.
+"""
+
+from __future__ import annotations
+
+import errno
+import logging
+import os
+
+from dynamixel_sdk import PortHandler
+
+from hal.errors import NotConnectedError
+from hal.virtual.bus import VirtualBus, byte_time
+
+__all__ = ["VirtualPortHandler", "open_port"]
+
+_log = logging.getLogger(__name__)
+
+_TIMEOUT_MARGIN = 1e-7  # s past the SDK's packet timeout, so its '>' test fires
+
+
+class VirtualPortHandler(PortHandler):  # type: ignore[misc]
+    """An SDK port whose bytes go to a :class:`VirtualBus` at the port's baud rate (bps).
+
+    Any positive baud rate is accepted (also 2.25 Mbps, which the SDK's serial port refuses).
+    Times returned to the SDK are the bus's simulated clock in milliseconds.
+    """
+
+    def __init__(self, bus: VirtualBus, port_name: str = "virtual") -> None:
+        super().__init__(port_name)
+        self.bus = bus
+
+    def openPort(self) -> bool:  # noqa: N802 (SDK API)
+        return self.setBaudRate(self.baudrate)
+
+    def closePort(self) -> None:  # noqa: N802 (SDK API)
+        self.is_open = False
+
+    def setBaudRate(self, baudrate: int) -> bool:  # noqa: N802 (SDK API)
+        if baudrate <= 0:
+            return False
+        self.baudrate = baudrate
+        return self.setupPort(baudrate)
+
+    def setupPort(self, cflag_baud: int) -> bool:  # noqa: N802 (SDK API)
+        self.is_open = True
+        self.tx_time_per_byte = byte_time(self.baudrate) * 1000.0
+        self.clearPort()
+        return True
+
+    def clearPort(self) -> None:  # noqa: N802 (SDK API)
+        self.bus.clear()
+
+    def getBytesAvailable(self) -> int:  # noqa: N802 (SDK API)
+        return self.bus.available()
+
+    def writePort(self, packet: bytes | list[int]) -> int:  # noqa: N802 (SDK API)
+        if not self.is_open:
+            return 0
+        self.bus.write(bytes(packet), self.baudrate)
+        return len(packet)
+
+    def readPort(self, length: int) -> bytes:  # noqa: N802 (SDK API)
+        if not self.is_open:
+            self._let_time_pass()  # so the SDK's timeout still elapses
+            return b""
+        data = self.bus.read(length)
+        if not data:
+            self._let_time_pass()
+            data = self.bus.read(length)
+        return data
+
+    def getCurrentTime(self) -> float:  # noqa: N802 (SDK API)
+        return self.bus.now * 1000.0
+
+    def _let_time_pass(self) -> None:
+        """Advance the clock to the next reply byte, but never past the packet timeout."""
+        now = self.bus.now
+        deadline = (self.packet_start_time + self.packet_timeout) / 1000.0 + _TIMEOUT_MARGIN
+        arrival = self.bus.next_arrival()
+        target = deadline if arrival is None else min(arrival, deadline)
+        if target <= now:
+            target = now + byte_time(self.baudrate)
+        self.bus.wait(target - now)
+
+
+def _open_failure(path: str, error: OSError) -> NotConnectedError:
+    if error.errno == errno.ENOENT or not os.path.exists(path):
+        return NotConnectedError(
+            f"no serial device {path}: is the USB adapter plugged in? "
+            "List candidates with `ls /dev/serial/by-id/` or run `nicu-arm scan`"
+        )
+    if error.errno in (errno.EACCES, errno.EPERM):
+        return NotConnectedError(
+            f"permission denied opening {path}: add your user to the 'dialout' group "
+            "(`sudo usermod -aG dialout $USER`, then log in again)"
+        )
+    if error.errno == errno.EBUSY:
+        return NotConnectedError(f"{path} is busy: another program holds the port; close it")
+    return NotConnectedError(f"cannot open {path}: {error}")
+
+
+def open_port(target: str | VirtualBus, baudrate: int) -> PortHandler:
+    """An open SDK port at ``baudrate`` bps: a serial device path or a :class:`VirtualBus`.
+
+    Raises :class:`~hal.errors.NotConnectedError` saying what to do when the device is missing,
+    not accessible, busy, or does not support the baud rate.
+    """
+    if isinstance(target, VirtualBus):
+        port = VirtualPortHandler(target)
+        port.setBaudRate(baudrate)
+        return port
+    port = PortHandler(target)
+    if port.getCFlagBaud(baudrate) <= 0:
+        raise NotConnectedError(
+            f"cannot open {target} at {baudrate} bps: the serial port supports 9600, 57600, "
+            "115200, 1000000, 2000000, 3000000 bps and a few others; configure one of those"
+        )
+    try:
+        port.setBaudRate(baudrate)
+    except OSError as error:  # serial.SerialException is an OSError
+        raise _open_failure(target, error) from error
+    _log.info("opened %s at %d bps", target, baudrate)
+    return port

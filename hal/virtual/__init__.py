@@ -1,0 +1,45 @@
+"""The virtual side of the bus: servos that answer Protocol 1.0 packets, the bus that carries
+them on a simulated clock, simple joint models, and a pseudo-terminal server."""
+
+from hal.virtual.bus import ReplyFilter, ScheduledReply, VirtualBus, byte_time
+from hal.virtual.joint_model import DriveCommand, JointModel, ShaftState, World
+from hal.virtual.kinematic_joint import KinematicJoint, KinematicWorld
+from hal.virtual.protocol1 import (
+    InstructionPacket,
+    InstructionParser,
+    ParsedPacket,
+    checksum,
+    encode_instruction,
+    encode_status,
+)
+from hal.virtual.pty_server import PtyServer
+from hal.virtual.servo import (
+    VirtualServo,
+    baud_matches,
+    baudrate_from_register,
+    register_from_baudrate,
+)
+
+__all__ = [
+    "DriveCommand",
+    "InstructionPacket",
+    "InstructionParser",
+    "JointModel",
+    "KinematicJoint",
+    "KinematicWorld",
+    "ParsedPacket",
+    "PtyServer",
+    "ReplyFilter",
+    "ScheduledReply",
+    "ShaftState",
+    "VirtualBus",
+    "VirtualServo",
+    "World",
+    "baud_matches",
+    "baudrate_from_register",
+    "byte_time",
+    "checksum",
+    "encode_instruction",
+    "encode_status",
+    "register_from_baudrate",
+]

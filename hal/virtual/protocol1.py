@@ -1,0 +1,217 @@
+"""Dynamixel Protocol 1.0 packets, seen from the servo side of the bus.
+
+Instruction packet: ``FF FF ID LEN INST P1..Pn CHK`` with ``LEN = n + 2`` and
+``CHK = ~(ID + LEN + INST + sum(P)) & 0xFF``. A status packet has the same shape with the error
+byte in place of the instruction.
+
+:class:`InstructionParser` turns a byte stream (fed in arbitrary chunks) into packets. Its rules,
+which depend only on the bytes and never on how the stream was split:
+
+- A header is ``FF FF`` followed by a non-``FF`` ID byte: in ``FF FF FF 01`` the header is the
+  last two ``FF`` (ID 0xFF does not exist).
+- ``LEN < 2`` is not a packet: the header is skipped and the search resumes after it.
+- A complete packet whose checksum does not match is reported with ``checksum_ok=False`` (the
+  servo it addresses answers with the Checksum error bit); the search resumes right after its
+  header, so a valid packet hidden in its body is still found.
+- While a packet is incomplete, if a complete, valid packet starting inside it ends before it
+  would, the incomplete one is dropped as garbage: a stray header with a large LEN cannot swallow
+  the packets that follow it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+__all__ = [
+    "ACTION",
+    "BROADCAST_ID",
+    "BULK_READ",
+    "FACTORY_RESET",
+    "HEADER",
+    "PING",
+    "READ",
+    "REG_WRITE",
+    "SYNC_WRITE",
+    "WRITE",
+    "BulkReadEntry",
+    "InstructionPacket",
+    "InstructionParser",
+    "ParsedPacket",
+    "bulk_read_entries",
+    "checksum",
+    "encode_instruction",
+    "encode_status",
+]
+
+PING = 0x01
+READ = 0x02
+WRITE = 0x03
+REG_WRITE = 0x04
+ACTION = 0x05
+FACTORY_RESET = 0x06
+SYNC_WRITE = 0x83
+BULK_READ = 0x92
+BROADCAST_ID = 0xFE
+HEADER = b"\xff\xff"
+
+_MIN_LENGTH = 2  # LEN counts the instruction (or error) byte and the checksum
+
+
+def checksum(body: bytes) -> int:
+    """Protocol 1.0 checksum of ``body`` = ID, LEN, INST/ERR and parameters (no header)."""
+    return ~sum(body) & 0xFF
+
+
+def _encode(servo_id: int, code: int, params: bytes) -> bytes:
+    if not 0 <= servo_id <= 0xFE:
+        raise ValueError(f"servo ID must be 0..254, got {servo_id}")
+    if not 0 <= code <= 0xFF:
+        raise ValueError(f"instruction/error byte must be 0..255, got {code}")
+    if len(params) > 0xFF - _MIN_LENGTH:
+        raise ValueError(f"at most {0xFF - _MIN_LENGTH} parameter bytes, got {len(params)}")
+    body = bytes((servo_id, len(params) + _MIN_LENGTH, code)) + bytes(params)
+    return HEADER + body + bytes((checksum(body),))
+
+
+@dataclass(frozen=True)
+class InstructionPacket:
+    """An instruction: target ``servo_id`` (0xFE = broadcast), ``instruction`` code, parameters."""
+
+    servo_id: int
+    instruction: int
+    params: bytes = b""
+
+    def encode(self) -> bytes:
+        """The packet's bytes on the wire."""
+        return encode_instruction(self.servo_id, self.instruction, self.params)
+
+
+@dataclass(frozen=True)
+class ParsedPacket:
+    """A packet found by :class:`InstructionParser`.
+
+    ``checksum_ok`` False: the bytes are reported as received, and only the ID is trustworthy
+    enough for the addressed servo to answer with the Checksum error bit. ``end`` is the offset
+    in the parser's whole input stream one past the packet's last byte (it tells the bus when the
+    packet finished arriving).
+    """
+
+    packet: InstructionPacket
+    checksum_ok: bool
+    end: int
+
+
+def encode_instruction(servo_id: int, instruction: int, params: bytes = b"") -> bytes:
+    """Bytes of an instruction packet (for tests, fault tools and the parser's round trips)."""
+    return _encode(servo_id, instruction, params)
+
+
+def encode_status(servo_id: int, error: int, params: bytes = b"") -> bytes:
+    """Bytes of a status packet from ``servo_id`` with error byte ``error``."""
+    return _encode(servo_id, error, params)
+
+
+@dataclass(frozen=True)
+class BulkReadEntry:
+    """One servo's part of a BULK_READ: read ``length`` bytes from ``address`` of ``servo_id``."""
+
+    servo_id: int
+    address: int
+    length: int
+
+
+def bulk_read_entries(params: bytes) -> list[BulkReadEntry] | None:
+    """The entries of a BULK_READ's parameters ``00 [L ID ADDR]...`` in answer order.
+
+    A repeated ID counts once (its first entry). None when the parameters are malformed.
+    """
+    if len(params) < 4 or params[0] != 0x00 or (len(params) - 1) % 3:
+        return None
+    entries: list[BulkReadEntry] = []
+    seen: set[int] = set()
+    for i in range(1, len(params), 3):
+        length, servo_id, address = params[i], params[i + 1], params[i + 2]
+        if servo_id not in seen:
+            seen.add(servo_id)
+            entries.append(BulkReadEntry(servo_id, address, length))
+    return entries
+
+
+class InstructionParser:
+    """Streaming parser for instruction packets; see the module docstring for its rules."""
+
+    def __init__(self) -> None:
+        self._buffer = bytearray()
+        self._offset = 0  # stream offset of self._buffer[0]
+
+    def reset(self) -> None:
+        """Drop any partial packet (the stream offset keeps counting)."""
+        self._offset += len(self._buffer)
+        self._buffer.clear()
+
+    def feed(self, data: bytes) -> list[ParsedPacket]:
+        """Add ``data`` to the stream; return every packet it completes, in stream order."""
+        self._buffer += data
+        found: list[ParsedPacket] = []
+        while True:
+            start = self._find_header(0)
+            if start is None:
+                # keep a trailing FF: it may be the first byte of a header
+                keep = 1 if self._buffer.endswith(b"\xff") else 0
+                self._discard(len(self._buffer) - keep)
+                return found
+            self._discard(start)
+            if len(self._buffer) < 4:
+                return found
+            length = self._buffer[3]
+            if length < _MIN_LENGTH:
+                self._discard(2)
+                continue
+            total = length + 4
+            inner = self._valid_packet_inside(total)
+            if inner is not None:
+                self._discard(inner)
+                continue
+            if len(self._buffer) < total:
+                return found
+            found.append(self._take(total))
+
+    def _find_header(self, start: int) -> int | None:
+        """Index of the next header at or after ``start`` (skipping extra FF bytes)."""
+        buffer = self._buffer
+        index = buffer.find(HEADER, start)
+        if index < 0:
+            return None
+        while index + 2 < len(buffer) and buffer[index + 2] == 0xFF:
+            index += 1
+        return index
+
+    def _valid_packet_inside(self, total: int) -> int | None:
+        """Start of a complete valid packet that begins inside and ends before ``total``."""
+        buffer = self._buffer
+        limit = min(total, len(buffer) + 1) - 1  # an inner packet must end before byte total-1
+        index = self._find_header(2)
+        while index is not None and index < total:
+            if index + 4 <= len(buffer):
+                end = index + buffer[index + 3] + 4
+                if (
+                    buffer[index + 3] >= _MIN_LENGTH
+                    and end <= limit
+                    and buffer[end - 1] == checksum(bytes(buffer[index + 2 : end - 1]))
+                ):
+                    return index
+            index = self._find_header(index + 1)
+        return None
+
+    def _take(self, total: int) -> ParsedPacket:
+        buffer = self._buffer
+        body = bytes(buffer[2 : total - 1])
+        ok = buffer[total - 1] == checksum(body)
+        packet = InstructionPacket(servo_id=body[0], instruction=body[2], params=body[3:])
+        parsed = ParsedPacket(packet=packet, checksum_ok=ok, end=self._offset + total)
+        self._discard(total if ok else 2)
+        return parsed
+
+    def _discard(self, count: int) -> None:
+        del self._buffer[:count]
+        self._offset += count

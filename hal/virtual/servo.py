@@ -1,0 +1,484 @@
+"""A virtual Dynamixel MX servo (Protocol 1.0): control-table memory and instruction semantics.
+
+The servo owns a memory image of its control table (``firmware_config/control_tables``) and
+answers instruction packets the way the firmware does. Its shaft is a
+:class:`~hal.virtual.joint_model.JointModel`; without one the shaft stays at tick 2048.
+
+Rules this emulation follows (the manual leaves several of them open):
+
+Replies
+    Status Return Level 0 answers PING only, 1 also READ and BULK_READ, 2 every instruction.
+    Broadcast (ID 0xFE) instructions are executed and never answered, except BULK_READ.
+    A reply leaves :attr:`VirtualServo.return_delay` seconds (2 us x Return Delay Time) after the
+    instruction's last byte; the bus schedules it. A WRITE to ID or Baud Rate (or FACTORY_RESET)
+    takes effect after the reply: the reply still carries the old ID at the old baud rate.
+
+Range error bit (0x08): the instruction changes nothing
+    READ of ``length`` bytes at ``addr``: length 0, ``addr`` belongs to no register (a gap such
+    as 52..67, 68..72 on the MX-28, or past the table's end), or ``addr+length`` lies past the
+    table's end. The status packet then carries no data bytes. Otherwise a READ may start or end
+    inside a register and may span reserved bytes (such as 45 between Registered and Moving),
+    which read as 0.
+    WRITE / REG_WRITE: no data, or the data covers a byte that belongs to no register, starts or
+    ends inside a register, covers a read-only register, gives a register a value outside its
+    ``valid_range`` (signed registers decoded as two's complement), covers an EEPROM register
+    while Lock = 1, or writes Lock = 0 while it is 1. Writes are atomic: all or nothing.
+    FACTORY_RESET while Lock = 1.
+
+Other instruction bits
+    Angle Limit (0x02): a WRITE whose Goal Position lies outside [CW, CCW Angle Limit] in joint
+    mode (not wheel mode 0/0, not multi-turn 4095/4095), using the limits written in the same
+    packet if any; nothing of that WRITE is taken.
+    Checksum (0x10): a packet with a bad checksum is not executed; the servo it names answers it
+    with this bit (subject to the Status Return Level of its instruction byte, as received).
+    Instruction (0x40): an unknown instruction, a wrong parameter count, ACTION with nothing
+    registered, SYNC_WRITE or BULK_READ sent to a single ID instead of the broadcast ID.
+
+Conditions (bits 0x01 input voltage, 0x04 overheating, 0x20 overload) are set in every status
+packet while active: Present Voltage outside [Min, Max Voltage Limit], Present Temperature above
+Temperature Limit, and the overload flag (:meth:`VirtualServo.set_overload`). Whenever an error
+byte (conditions plus instruction bits) meets the Shutdown mask, Torque Limit is set to 0 and the
+joint gets a zero-torque drive; writing a non-zero Torque Limit re-enables, but only sticks once
+the masked condition has cleared.
+
+Power-on (construction, :meth:`VirtualServo.power_cycle`): RAM from the YAML initial values,
+Torque Limit = Max Torque, Present values from the joint, Goal Position = Present Position,
+Lock = 0, nothing registered. FACTORY_RESET restores every EEPROM value (ID 1, baud value 34
+included) and powers on again.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+
+from hal.control_table import ControlTable, Register, control_table
+from hal.errors import (
+    AngleLimitError,
+    InputVoltageError,
+    InstructionError,
+    OverheatingError,
+    OverloadError,
+    RangeError,
+    ServoChecksumError,
+)
+from hal.virtual.joint_model import DriveCommand, JointModel
+from hal.virtual.protocol1 import (
+    ACTION,
+    BROADCAST_ID,
+    BULK_READ,
+    FACTORY_RESET,
+    PING,
+    READ,
+    REG_WRITE,
+    SYNC_WRITE,
+    WRITE,
+    InstructionPacket,
+    ParsedPacket,
+    bulk_read_entries,
+    encode_status,
+)
+
+__all__ = [
+    "BAUD_TOLERANCE",
+    "VirtualServo",
+    "baud_matches",
+    "baudrate_from_register",
+    "register_from_baudrate",
+]
+
+_log = logging.getLogger(__name__)
+
+BAUD_TOLERANCE = 0.03
+"""Relative baud-rate mismatch (3 %) up to which a UART still reads the bytes."""
+
+_SPECIAL_BAUDS = {250: 2_250_000, 251: 2_500_000, 252: 3_000_000}
+_STATIC_POSITION = 2048  # shaft position (ticks) of a servo without a joint model
+_DEFAULT_VOLTAGE = 120  # 0.1 V
+_DEFAULT_TEMPERATURE = 30  # degC
+_FULL_SCALE = 1023  # Torque Limit / Max Torque full scale
+_LOAD_PER_STALL = 1000  # Present Load units (0.1 %) at stall torque
+_DIRECTION_BIT = 0x400  # bit 10 of Present Speed / Load: set = clockwise
+_DRIVE_REGISTERS = frozenset(
+    {"goal_position", "moving_speed", "torque_limit", "torque_enable", "p_gain", "i_gain", "d_gain"}
+)
+_RPM_TO_RAD_S = 2 * math.pi / 60
+
+
+def baudrate_from_register(value: int) -> int:
+    """Bits per second of a Baud Rate register value (0..252)."""
+    if value in _SPECIAL_BAUDS:
+        return _SPECIAL_BAUDS[value]
+    if 0 <= value <= 249:
+        return round(2_000_000 / (value + 1))
+    raise ValueError(f"Baud Rate register value must be 0..252, got {value}")
+
+
+def baud_matches(actual: float, nominal: float) -> bool:
+    """Whether a UART at ``actual`` bps reads bytes sent at ``nominal`` bps."""
+    return abs(actual - nominal) <= BAUD_TOLERANCE * nominal
+
+
+def register_from_baudrate(bps: int) -> int:
+    """The Baud Rate register value closest to ``bps``; ValueError if none is within 3 %."""
+    best = min(range(253), key=lambda v: abs(baudrate_from_register(v) - bps))
+    if not baud_matches(baudrate_from_register(best), bps):
+        raise ValueError(f"no Dynamixel baud rate is within 3 % of {bps} bps")
+    return best
+
+
+class VirtualServo:
+    """One virtual MX servo on a virtual bus.
+
+    ``model`` names a packaged control table ("MX-64", "MX-28"); ``servo_id`` and ``baudrate``
+    (bps, mapped to the nearest Baud Rate register value) override the factory EEPROM values,
+    and ``overrides`` sets any register by name (EEPROM ones persist across power cycles, RAM ones
+    are applied at every power-on).
+    """
+
+    def __init__(
+        self,
+        model: str,
+        servo_id: int = 1,
+        baudrate: int | None = None,
+        joint: JointModel | None = None,
+        overrides: dict[str, int] | None = None,
+    ) -> None:
+        self.table: ControlTable = control_table(model)
+        self._joint = joint
+        self._memory = bytearray(self.table.size)
+        self._covered = bytearray(self.table.size)
+        for register in self.table.registers:
+            self._covered[register.address : register.end] = b"\x01" * register.size
+        settings: dict[str, int] = {"id": servo_id}
+        if baudrate is not None:
+            settings["baud_rate"] = register_from_baudrate(baudrate)
+        settings.update(overrides or {})
+        for name, value in settings.items():
+            self._check_fits(self.table[name], value)
+        self._ram_overrides = {n: v for n, v in settings.items() if self.table[n].area == "ram"}
+        self._voltage = _DEFAULT_VOLTAGE
+        self._temperature = _DEFAULT_TEMPERATURE
+        self._overload = False
+        self._registered: tuple[int, bytes] | None = None
+        self._now = 0.0
+        self._load_eeprom_defaults()
+        for name, value in settings.items():
+            if self.table[name].area == "eeprom":
+                self._set(name, value)
+        self.power_cycle()
+
+    # -- properties the bus uses ---------------------------------------------------------------
+
+    @property
+    def model(self) -> str:
+        return self.table.model
+
+    @property
+    def servo_id(self) -> int:
+        """The current ID register."""
+        return self._get("id")
+
+    @property
+    def baudrate(self) -> int:
+        """The bits per second the servo listens and answers at (from the Baud Rate register)."""
+        return baudrate_from_register(self._get("baud_rate"))
+
+    @property
+    def return_delay(self) -> float:
+        """Seconds between an instruction's last byte and the reply (2 us x Return Delay Time)."""
+        return 2e-6 * self._get("return_delay_time")
+
+    @property
+    def memory(self) -> bytes:
+        """A copy of the control-table memory image."""
+        return bytes(self._memory)
+
+    def register_value(self, name: str) -> int:
+        """The value of register ``name`` now (Present values refreshed from the joint)."""
+        self._refresh_present()
+        return self._get(name)
+
+    # -- conditions from Python (physics, fault injection) -------------------------------------
+
+    def set_supply_voltage(self, volts: float) -> None:
+        """Set the supply voltage (V); outside the voltage limits raises the Input Voltage bit."""
+        self._voltage = max(0, min(255, round(volts * 10)))
+        self._set("present_voltage", self._voltage)
+        self._apply_shutdown(self.condition_bits())
+
+    def set_temperature(self, celsius: float) -> None:
+        """Set the internal temperature (degC); above Temperature Limit: Overheating bit."""
+        self._temperature = max(0, min(255, round(celsius)))
+        self._set("present_temperature", self._temperature)
+        self._apply_shutdown(self.condition_bits())
+
+    def set_overload(self, overloaded: bool) -> None:
+        """Set or clear the overload condition (Overload bit)."""
+        self._overload = overloaded
+        self._apply_shutdown(self.condition_bits())
+
+    def condition_bits(self) -> int:
+        """Error bits of the conditions active now (input voltage, overheating, overload)."""
+        bits = 0
+        if not self._get("min_voltage_limit") <= self._voltage <= self._get("max_voltage_limit"):
+            bits |= InputVoltageError.bit
+        if self._temperature > self._get("temperature_limit"):
+            bits |= OverheatingError.bit
+        if self._overload:
+            bits |= OverloadError.bit
+        return bits
+
+    # -- power -------------------------------------------------------------------------------
+
+    def power_cycle(self) -> None:
+        """Switch the servo off and on: RAM back to power-on values, EEPROM kept."""
+        for register in self.table.registers:
+            if register.area == "ram":
+                self._set(register.name, register.initial or 0)
+        self._set("torque_limit", self._get("max_torque"))
+        self._set("present_voltage", self._voltage)
+        self._set("present_temperature", self._temperature)
+        self._set("present_position", _STATIC_POSITION)
+        self._refresh_present()
+        self._set("goal_position", self._get("present_position"))
+        for name, value in self._ram_overrides.items():
+            self._set(name, value)
+        self._registered = None
+        self._apply_shutdown(self.condition_bits())
+        self._send_drive()
+
+    def factory_reset(self) -> None:
+        """Restore every EEPROM value (ID 1 and baud value 34 included), then power on."""
+        self._load_eeprom_defaults()
+        self._ram_overrides = {}
+        self.power_cycle()
+
+    # -- instructions ------------------------------------------------------------------------
+
+    def handle(self, packet: ParsedPacket | InstructionPacket, now: float) -> bytes | None:
+        """Execute an instruction packet received at simulated time ``now`` (s).
+
+        Returns the status packet's bytes, or None when the servo stays silent (another ID,
+        broadcast, Status Return Level). Never raises for any packet content.
+        """
+        checksum_ok = packet.checksum_ok if isinstance(packet, ParsedPacket) else True
+        instruction = packet.packet if isinstance(packet, ParsedPacket) else packet
+        own_id = self.servo_id
+        broadcast = instruction.servo_id == BROADCAST_ID
+        if not broadcast and instruction.servo_id != own_id:
+            return None
+        self._now = now
+        return_level = self._get("status_return_level")
+        if checksum_ok:
+            result = self._execute(instruction, broadcast)
+        else:
+            result = (ServoChecksumError.bit, b"")
+        if result is None:
+            return None
+        error, params = result
+        error |= self.condition_bits()
+        self._apply_shutdown(error)
+        if broadcast and instruction.instruction != BULK_READ:
+            return None
+        if not self._answers(instruction.instruction, return_level):
+            return None
+        return encode_status(own_id, error, params)
+
+    @staticmethod
+    def _answers(instruction: int, return_level: int) -> bool:
+        if instruction == PING:
+            return True
+        if instruction in (READ, BULK_READ):
+            return return_level >= 1
+        return return_level >= 2
+
+    def _execute(self, packet: InstructionPacket, broadcast: bool) -> tuple[int, bytes] | None:
+        """(error bits, reply parameters), or None for no status packet at all."""
+        code, params = packet.instruction, packet.params
+        if code == PING:
+            return 0, b""
+        if code == READ:
+            if len(params) != 2:
+                return InstructionError.bit, b""
+            return self._read(params[0], params[1])
+        if code in (WRITE, REG_WRITE):
+            if len(params) < 2:
+                return InstructionError.bit, b""
+            if code == WRITE:
+                return self._write(params[0], params[1:]), b""
+            return self._register(params[0], params[1:]), b""
+        if code == ACTION:
+            if self._registered is None:
+                return InstructionError.bit, b""
+            address, data = self._registered
+            self._registered = None
+            self._set("registered", 0)
+            return self._write(address, data), b""
+        if code == FACTORY_RESET:
+            if self._get("lock"):
+                return RangeError.bit, b""
+            self.factory_reset()
+            return 0, b""
+        if code in (SYNC_WRITE, BULK_READ) and not broadcast:
+            return InstructionError.bit, b""
+        if code == SYNC_WRITE:
+            self._sync_write(params)
+            return None
+        if code == BULK_READ:
+            return self._bulk_read(params)
+        return InstructionError.bit, b""
+
+    def _read(self, address: int, length: int) -> tuple[int, bytes]:
+        end = address + length
+        if length == 0 or end > self.table.size or not self._covered[address]:
+            return RangeError.bit, b""
+        self._refresh_present()
+        return 0, bytes(self._memory[address:end])
+
+    def _bulk_read(self, params: bytes) -> tuple[int, bytes] | None:
+        entries = bulk_read_entries(params)
+        own_id = self.servo_id
+        for entry in entries or ():
+            if entry.servo_id == own_id:
+                return self._read(entry.address, entry.length)
+        return None
+
+    def _sync_write(self, params: bytes) -> None:
+        if len(params) < 2 or params[1] == 0 or (len(params) - 2) % (params[1] + 1):
+            return
+        address, length = params[0], params[1]
+        own_id = self.servo_id
+        for i in range(2, len(params), length + 1):
+            if params[i] == own_id:
+                self._write(address, params[i + 1 : i + 1 + length])
+                return
+
+    def _register(self, address: int, data: bytes) -> int:
+        bits = self._validate_write(address, data)
+        if not bits:
+            self._registered = (address, bytes(data))
+            self._set("registered", 1)
+        return bits
+
+    def _write(self, address: int, data: bytes) -> int:
+        bits = self._validate_write(address, data)
+        if bits:
+            return bits
+        self._memory[address : address + len(data)] = data
+        names = {register.name for register in self._registers_in(address, len(data)) or ()}
+        if names & _DRIVE_REGISTERS:
+            self._send_drive()
+        _log.debug("servo %d wrote %s", self.servo_id, sorted(names))
+        return 0
+
+    def _registers_in(self, address: int, length: int) -> list[Register] | None:
+        """The registers exactly covered by ``address .. address+length-1``, or None."""
+        registers: list[Register] = []
+        position, end = address, address + length
+        while position < end:
+            register = self.table.register_at(position)
+            if register is None or register.end > end:
+                return None
+            registers.append(register)
+            position = register.end
+        return registers
+
+    def _validate_write(self, address: int, data: bytes) -> int:
+        """Error bits a WRITE of ``data`` at ``address`` would raise (0: it may be applied)."""
+        registers = self._registers_in(address, len(data)) if data else None
+        if registers is None:
+            return RangeError.bit
+        locked = self._get("lock") == 1
+        values: dict[str, int] = {}
+        for register in registers:
+            raw = data[register.address - address : register.end - address]
+            value = int.from_bytes(raw, "little", signed=register.signed)
+            values[register.name] = value
+            low, high = register.valid_range or (1, 0)
+            if not register.writable or not low <= value <= high:
+                return RangeError.bit
+            if locked and (register.area == "eeprom" or (register.name == "lock" and value == 0)):
+                return RangeError.bit
+        if "goal_position" in values:
+            cw = values.get("cw_angle_limit", self._get("cw_angle_limit"))
+            ccw = values.get("ccw_angle_limit", self._get("ccw_angle_limit"))
+            joint_mode = (cw, ccw) not in ((0, 0), (4095, 4095))
+            if joint_mode and not cw <= values["goal_position"] <= ccw:
+                return AngleLimitError.bit
+        return 0
+
+    # -- the shaft ---------------------------------------------------------------------------
+
+    def _apply_shutdown(self, error: int) -> None:
+        if error & self._get("shutdown") and self._get("torque_limit") != 0:
+            _log.info("servo %d shut down (error byte 0x%02X)", self.servo_id, error)
+            self._set("torque_limit", 0)
+            self._send_drive()
+
+    def _send_drive(self) -> None:
+        if self._joint is None:
+            return
+        physics = self.table.physical
+        radians_per_tick = 2 * math.pi / physics.ticks_per_revolution
+        no_load = physics.no_load_speed_rpm * _RPM_TO_RAD_S
+        speed_units = self._get("moving_speed") & 0x3FF
+        max_speed = speed_units * physics.speed_unit_rpm * _RPM_TO_RAD_S
+        self._joint.command(
+            DriveCommand(
+                torque_enabled=self._get("torque_enable") == 1,
+                goal_angle=self._get("goal_position") * radians_per_tick,
+                max_speed=no_load if speed_units == 0 else min(max_speed, no_load),
+                max_torque=self._get("torque_limit") / _FULL_SCALE * physics.stall_torque_nm,
+                p_gain=self._get("p_gain"),
+                i_gain=self._get("i_gain"),
+                d_gain=self._get("d_gain"),
+            )
+        )
+
+    def _refresh_present(self) -> None:
+        self._set("realtime_tick", int(self._now * 1000) & 0x7FFF)
+        if self._joint is None:
+            return
+        physics = self.table.physical
+        ticks = physics.ticks_per_revolution
+        state = self._joint.state()
+        self._set("present_position", round(state.angle * ticks / (2 * math.pi)) % ticks)
+        speed = abs(state.velocity) / (physics.speed_unit_rpm * _RPM_TO_RAD_S)
+        self._set("present_speed", _signed_magnitude(speed, state.velocity < 0))
+        load = abs(state.torque) / physics.stall_torque_nm * _LOAD_PER_STALL
+        self._set("present_load", _signed_magnitude(load, state.torque < 0))
+        self._set("moving", int(state.moving))
+
+    # -- memory ------------------------------------------------------------------------------
+
+    def _load_eeprom_defaults(self) -> None:
+        for register in self.table.registers:
+            if register.area == "eeprom":
+                self._set(register.name, register.initial or 0)
+
+    @staticmethod
+    def _check_fits(register: Register, value: int) -> None:
+        try:
+            value.to_bytes(register.size, "little", signed=register.signed)
+        except OverflowError:
+            raise ValueError(
+                f"{register.name} holds {register.size} byte(s); {value} does not fit"
+            ) from None
+
+    def _get(self, name: str) -> int:
+        register = self.table[name]
+        raw = self._memory[register.address : register.end]
+        return int.from_bytes(raw, "little", signed=register.signed)
+
+    def _set(self, name: str, value: int) -> None:
+        register = self.table[name]
+        self._memory[register.address : register.end] = value.to_bytes(
+            register.size, "little", signed=register.signed
+        )
+
+
+def _signed_magnitude(magnitude: float, clockwise: bool) -> int:
+    """Present Speed / Load encoding: 0..1023 magnitude, bit 10 set for clockwise."""
+    value = min(round(magnitude), 0x3FF)
+    return value | _DIRECTION_BIT if clockwise and value else value
