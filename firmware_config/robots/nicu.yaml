@@ -1,0 +1,47 @@
+# NICU (a NimbRo-OP-sized humanoid with the thesis' 5-DOF arms): the right arm.
+# Coordinates: the URDF root link `base_link` (torso centre): x forward, y left, z up, metres.
+name: nicu
+description: NICU humanoid, right arm (4 x MX-64, 2 x MX-28)
+urdf: nicu.urdf
+base_link: base_link
+hand_link: r_hand
+bus:
+  protocol: 1.0
+  baudrate: 1000000        # bps on the wire
+  return_delay_time: 0     # 2 us units; 0 = answer at once
+# Joints in chain order. `learn: true` joints form the learner's joint space.
+#   servo_id      Dynamixel ID on the bus (right arm 11-16)
+#   model         MX-64 or MX-28
+#   urdf_joint    joint name in the URDF
+#   direction     +1: URDF angle grows with ticks; -1: the servo is mounted the other way round
+#   sim_mounting_offset  tick at which the URDF joint is at zero *in the simulator*; the real arm's
+#                 value is found by `nicu-arm calibrate`, never read from here
+#   limits_deg    [min, max] URDF joint angle allowed in use (the learning range for learn joints)
+# The learning ranges (thesis 4.3: 60, 20, 90, 90 degrees) are placed so that the hand reaches in
+# front of the chest and the arm clears the torso by >= 7 mm (tests/test_urdf_models.py).
+joints:
+  - {name: arm_yaw,        servo_id: 11, model: MX-64, urdf_joint: r_arm_yaw,        direction: 1,  sim_mounting_offset: 2048, limits_deg: [-30, 30],  learn: true}
+  - {name: shoulder_pitch, servo_id: 12, model: MX-64, urdf_joint: r_shoulder_pitch, direction: -1, sim_mounting_offset: 2100, limits_deg: [-50, -30], learn: true}
+  - {name: shoulder_roll,  servo_id: 13, model: MX-64, urdf_joint: r_shoulder_roll,  direction: 1,  sim_mounting_offset: 1990, limits_deg: [-90, 0],   learn: true}
+  - {name: elbow,          servo_id: 14, model: MX-64, urdf_joint: r_elbow,          direction: -1, sim_mounting_offset: 2048, limits_deg: [-90, 0],   learn: true}
+  - {name: wrist_roll,     servo_id: 15, model: MX-28, urdf_joint: r_wrist_roll,     direction: 1,  sim_mounting_offset: 2075, limits_deg: [-90, 90],  learn: false}
+  - {name: gripper,        servo_id: 16, model: MX-28, urdf_joint: r_gripper,        direction: 1,  sim_mounting_offset: 2048, limits_deg: [0, 40],    learn: false}
+home_deg: {arm_yaw: 0, shoulder_pitch: -40, shoulder_roll: -45, elbow: -45, wrist_roll: 0, gripper: 0}
+# EEPROM settings written by `nicu-arm configure` (register units).
+eeprom:
+  max_torque: 1023
+  temperature_limit: 75      # degC
+  min_voltage_limit: 95      # 0.1 V
+  max_voltage_limit: 160     # 0.1 V
+  alarm_led: 36
+  shutdown: 36               # overheating | overload cut torque
+# Limits the safety layer enforces on every move.
+safety:
+  max_step_deg: 30           # largest change of one joint per command
+  moving_speed: 0            # Moving Speed register for moves (0 = no-load speed); serial backend uses `serial_moving_speed`
+  serial_moving_speed: 100   # ~11 rpm on the real arm
+  torque_limit: 800          # Torque Limit register (0-1023)
+  max_load_percent: 95
+  max_temperature_c: 70
+  min_voltage_v: 10.0
+  max_voltage_v: 14.8

@@ -1,0 +1,40 @@
+# Planar 5-DOF arm (Rolf 2013; Mahboob 2015 appendix A): 5 x 0.2 m links about z, 1 m in total.
+# Coordinates: the URDF root link `base_link` (joint_1 at the origin), z up, metres; the hand moves
+# in the xy plane.
+name: planar5
+description: Planar 5-DOF arm, 1 m long (5 x MX-64), the comparison setup of Rolf 2013
+urdf: planar5.urdf
+base_link: base_link
+hand_link: hand
+bus:
+  protocol: 1.0
+  baudrate: 1000000        # bps on the wire
+  return_delay_time: 0     # 2 us units; 0 = answer at once
+# Joints in chain order; fields as in nicu.yaml. All five are learned. Home is a symmetric arc
+# (link directions -40, -20, 0, 20, 40 degrees; hand at (0.882, 0) m), away from the stretched-out
+# singular posture.
+joints:
+  - {name: joint_1, servo_id: 1, model: MX-64, urdf_joint: joint_1, direction: 1, sim_mounting_offset: 2048, limits_deg: [-90, 90], learn: true}
+  - {name: joint_2, servo_id: 2, model: MX-64, urdf_joint: joint_2, direction: 1, sim_mounting_offset: 2048, limits_deg: [-90, 90], learn: true}
+  - {name: joint_3, servo_id: 3, model: MX-64, urdf_joint: joint_3, direction: 1, sim_mounting_offset: 2048, limits_deg: [-90, 90], learn: true}
+  - {name: joint_4, servo_id: 4, model: MX-64, urdf_joint: joint_4, direction: 1, sim_mounting_offset: 2048, limits_deg: [-90, 90], learn: true}
+  - {name: joint_5, servo_id: 5, model: MX-64, urdf_joint: joint_5, direction: 1, sim_mounting_offset: 2048, limits_deg: [-90, 90], learn: true}
+home_deg: {joint_1: -40, joint_2: 20, joint_3: 20, joint_4: 20, joint_5: 20}
+# EEPROM settings written by `nicu-arm configure` (register units).
+eeprom:
+  max_torque: 1023
+  temperature_limit: 75      # degC
+  min_voltage_limit: 95      # 0.1 V
+  max_voltage_limit: 160     # 0.1 V
+  alarm_led: 36
+  shutdown: 36               # overheating | overload cut torque
+# Limits the safety layer enforces on every move.
+safety:
+  max_step_deg: 30           # largest change of one joint per command
+  moving_speed: 0            # Moving Speed register for moves (0 = no-load speed); serial backend uses `serial_moving_speed`
+  serial_moving_speed: 100   # ~11 rpm on the real arm
+  torque_limit: 800          # Torque Limit register (0-1023)
+  max_load_percent: 95
+  max_temperature_c: 70
+  min_voltage_v: 10.0
+  max_voltage_v: 14.8
