@@ -1,0 +1,585 @@
+"""The Dynamixel Protocol 1.0 bus: one port, one lock, typed errors, bounded retries.
+
+:class:`Bus` drives a ``dynamixel_sdk`` ``PortHandler`` (a real serial port or the virtual port of
+``hal.ports``) through the SDK's ``Protocol1PacketHandler``. Registers are addressed by name through
+a :class:`~hal.control_table.ControlTable`; values are register units (ticks, 0.114 rpm, ...).
+
+Rules every transaction follows:
+
+- It runs inside the port's ``threading.Lock`` (one lock per port object, shared by every ``Bus``
+  built on it: the SDK itself is not thread-safe).
+- ``comm_result`` is checked before any returned data is used.
+- A missing (timeout) or corrupted (bad checksum, truncated, wrong length) status packet is retried
+  up to ``retries`` attempts in total, clearing the port's input before each new attempt so that a
+  late or partial reply cannot be mistaken for the next one. Error bits set by the servo are never
+  retried: the servo answered, and said no.
+- Results map to typed errors: :class:`~hal.errors.BusTimeoutError`,
+  :class:`~hal.errors.ChecksumError` / :class:`~hal.errors.ProtocolError`, and
+  :func:`~hal.errors.servo_error_from_bits` for a non-zero error byte.
+- A write of a value outside the register's valid range, or to a read-only register, is refused
+  before anything is sent (:class:`RegisterAccessError`).
+
+ACTION and FACTORY_RESET are not retried: repeating them after a lost reply would not be harmless.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import weakref
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, TypeVar
+
+from dynamixel_sdk import GroupBulkRead, GroupSyncWrite, PortHandler, Protocol1PacketHandler
+from dynamixel_sdk.robotis_def import (
+    COMM_PORT_BUSY,
+    COMM_RX_CORRUPT,
+    COMM_RX_TIMEOUT,
+    COMM_SUCCESS,
+    COMM_TX_ERROR,
+)
+
+from hal.control_table import ControlTable, Register, control_table_for_model_number
+from hal.errors import (
+    BusError,
+    BusTimeoutError,
+    ChecksumError,
+    NicuArmError,
+    NotConnectedError,
+    ProtocolError,
+    servo_error_from_bits,
+)
+from hal.ports import open_port
+
+__all__ = [
+    "BROADCAST_ID",
+    "DEFAULT_SCAN_BAUDRATES",
+    "SUPPORTED_BAUDRATES",
+    "Bus",
+    "RegisterAccessError",
+    "ScanHit",
+    "StatusReply",
+    "decode_registers",
+    "encode_value",
+]
+
+logger = logging.getLogger(__name__)
+
+BROADCAST_ID = 0xFE
+"""Every servo executes an instruction sent to this ID; none answers it (Protocol 1.0)."""
+
+SUPPORTED_BAUDRATES: tuple[int, ...] = (
+    9600, 19200, 38400, 57600, 115200, 230400, 460800, 500000, 576000, 921600,
+    1000000, 1152000, 2000000, 2500000, 3000000, 3500000, 4000000,
+)
+"""The baud rates (bps) ``dynamixel_sdk.PortHandler`` accepts; its list is fixed."""
+
+DEFAULT_SCAN_BAUDRATES: tuple[int, ...] = (
+    1000000, 57600, 115200, 2000000, 3000000, 9600, 500000, 2500000,
+)
+"""MX baud rates the SDK can set, likeliest first (Baud Rate register 1, 34, 16, 0, 252, 207, 3,
+251)."""
+
+_INST_PING = 0x01
+_INST_READ = 0x02
+_INST_WRITE = 0x03
+_INST_REG_WRITE = 0x04
+_INST_ACTION = 0x05
+_INST_FACTORY_RESET = 0x06
+_INSTRUCTION_NAMES = {
+    _INST_PING: "PING",
+    _INST_READ: "READ",
+    _INST_WRITE: "WRITE",
+    _INST_REG_WRITE: "REG_WRITE",
+    _INST_ACTION: "ACTION",
+    _INST_FACTORY_RESET: "FACTORY_RESET",
+}
+_PARAMETER0 = 5  # index of the first parameter byte in a status packet
+_MODEL_NUMBER_ADDRESS = 0
+_FIRMWARE_ADDRESS = 2
+
+_T = TypeVar("_T")
+
+
+class RegisterAccessError(NicuArmError, ValueError):
+    """A write was refused before sending: read-only register, or value outside its valid range."""
+
+
+@dataclass(frozen=True)
+class ScanHit:
+    """A servo found by :meth:`Bus.scan`.
+
+    ``model`` is the packaged control table's model name, or None for an unknown model number;
+    ``firmware`` is the Firmware Version register, or None when it could not be read.
+    ``baudrate`` in bps.
+    """
+
+    servo_id: int
+    model_number: int
+    model: str | None
+    firmware: int | None
+    baudrate: int
+
+
+@dataclass(frozen=True)
+class StatusReply:
+    """The parameters and the raw error byte of one status packet."""
+
+    data: bytes
+    error: int
+
+
+_LOCKS: weakref.WeakKeyDictionary[Any, threading.Lock] = weakref.WeakKeyDictionary()
+_LOCKS_GUARD = threading.Lock()
+
+
+def _lock_for(port: Any) -> threading.Lock:
+    """The one lock of ``port``, created on first use."""
+    with _LOCKS_GUARD:
+        lock = _LOCKS.get(port)
+        if lock is None:
+            lock = threading.Lock()
+            _LOCKS[port] = lock
+        return lock
+
+
+def encode_value(table: ControlTable, name: str, value: int) -> bytes:
+    """The little-endian bytes of ``value`` for register ``name``, after checking it may be written.
+
+    Signed registers are encoded as two's complement. Raises :class:`RegisterAccessError` for a
+    read-only register or a value outside the register's valid range, :class:`TypeError` for a
+    value that is not an ``int``.
+    """
+    register = table[name]
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise TypeError(f"{name} takes an int in register units, got {value!r}")
+    if not register.writable or register.valid_range is None:
+        raise RegisterAccessError(
+            f"{name} of {table.model} is read-only; nothing was sent"
+        )
+    low, high = register.valid_range
+    if not low <= value <= high:
+        unit = f" {register.unit}" if register.unit else ""
+        raise RegisterAccessError(
+            f"{name} = {value} is outside its valid range {low}..{high}{unit} on {table.model}; "
+            "nothing was sent"
+        )
+    return value.to_bytes(register.size, "little", signed=register.signed)
+
+
+def _decode(register: Register, data: bytes) -> int:
+    return int.from_bytes(data, "little", signed=register.signed)
+
+
+def _span(table: ControlTable, names: Sequence[str]) -> tuple[int, int]:
+    """``(start address, length)`` of the smallest block covering the registers ``names``."""
+    if not names:
+        raise ValueError("no register names given")
+    registers = [table[name] for name in names]
+    start = min(r.address for r in registers)
+    return start, max(r.end for r in registers) - start
+
+
+def decode_registers(
+    table: ControlTable, start: int, data: bytes, names: Iterable[str]
+) -> dict[str, int]:
+    """The values of registers ``names`` inside ``data``, a block read from address ``start``."""
+    values: dict[str, int] = {}
+    for name in names:
+        register = table[name]
+        offset = register.address - start
+        if offset < 0 or offset + register.size > len(data):
+            raise ValueError(
+                f"{name} ({register.address}..{register.end - 1}) is outside the block "
+                f"{start}..{start + len(data) - 1}"
+            )
+        values[name] = _decode(register, data[offset : offset + register.size])
+    return values
+
+
+def _is_complete_packet(rxpacket: Sequence[int] | None) -> bool:
+    """Whether ``rxpacket`` holds a whole status packet (so a failure was its checksum)."""
+    packet = list(rxpacket or [])
+    return len(packet) >= 6 and packet[0] == packet[1] == 0xFF and len(packet) >= packet[3] + 4
+
+
+class _RetryableError(Exception):
+    """Internal: one attempt failed in a way worth retrying (timeout or corrupt reply).
+
+    ``rxpacket`` is what arrived (to tell a checksum mismatch from a truncated packet), ``detail``
+    says what was wrong with a packet the SDK accepted, ``servo_id`` names the servo that failed
+    when it is not the transaction's first one (bulk read).
+    """
+
+    def __init__(
+        self,
+        result: int,
+        rxpacket: Sequence[int] | None = None,
+        detail: str = "",
+        servo_id: int | None = None,
+    ) -> None:
+        super().__init__(detail)
+        self.result = result
+        self.rxpacket = rxpacket
+        self.detail = detail
+        self.servo_id = servo_id
+
+
+class Bus:
+    """A Protocol 1.0 Dynamixel bus on one port.
+
+    ``port`` is a ``dynamixel_sdk`` ``PortHandler`` (real or virtual); the bus opens it at
+    ``baudrate`` (bps) if it is not open at that rate already. ``retries`` is the number of
+    attempts in total for a transaction whose reply times out or arrives corrupted (1: no retry).
+    """
+
+    def __init__(self, port: PortHandler, baudrate: int, *, retries: int = 3) -> None:
+        if retries < 1:
+            raise ValueError(f"retries must be at least 1, got {retries}")
+        self._port = port
+        self._ph = Protocol1PacketHandler()
+        self._lock = _lock_for(port)
+        self.retries = retries
+        with self._lock:
+            if not port.is_open or port.getBaudRate() != baudrate:
+                self._set_baudrate(baudrate)
+
+    @classmethod
+    def open(cls, path: str, baudrate: int, *, retries: int = 3) -> Bus:
+        """Open the serial device ``path`` (e.g. ``/dev/ttyUSB0``) at ``baudrate`` bps.
+
+        Raises :class:`~hal.errors.NotConnectedError` saying what to do if it cannot be opened.
+        """
+        return cls(open_port(path, baudrate), baudrate, retries=retries)
+
+    # -- port --------------------------------------------------------------------------------
+
+    @property
+    def port(self) -> PortHandler:
+        """The underlying ``dynamixel_sdk`` port handler."""
+        return self._port
+
+    @property
+    def port_name(self) -> str:
+        return str(self._port.getPortName())
+
+    @property
+    def baudrate(self) -> int:
+        """The port's current baud rate in bps."""
+        return int(self._port.getBaudRate())
+
+    def set_baudrate(self, baudrate: int) -> None:
+        """Change the port's baud rate (bps); a serial port takes :data:`SUPPORTED_BAUDRATES`."""
+        with self._lock:
+            self._set_baudrate(baudrate)
+
+    def _set_baudrate(self, baudrate: int) -> None:
+        name = self._port.getPortName()
+        try:
+            ok = self._port.setBaudRate(baudrate)
+        except OSError as error:  # serial.SerialException is an OSError
+            raise NotConnectedError(f"cannot open {name} at {baudrate} bps: {error}") from error
+        if not ok:
+            raise NotConnectedError(
+                f"{name} cannot be set to {baudrate} bps; dynamixel_sdk's serial port supports "
+                f"{', '.join(map(str, SUPPORTED_BAUDRATES))} bps"
+            )
+
+    def close(self) -> None:
+        """Close the port. The bus must not be used afterwards."""
+        with self._lock:
+            if self._port.is_open:
+                self._port.closePort()
+
+    def __enter__(self) -> Bus:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
+
+    # -- the transaction engine --------------------------------------------------------------
+
+    def _describe(self, servo_id: int) -> str:
+        return f"servo {servo_id} at {self.baudrate} bps on {self.port_name}"
+
+    def _attempts(self, what: str, servo_id: int, attempt: Callable[[], _T], tries: int) -> _T:
+        """Try ``attempt`` ``tries`` times, locked; map the last failure to an error."""
+        with self._lock:
+            if not self._port.is_open:
+                raise NotConnectedError(f"{self.port_name} is closed; open a new Bus")
+            failure: _RetryableError | None = None
+            for number in range(1, tries + 1):
+                if number > 1:
+                    self._port.clearPort()  # re-synchronise: drop late or partial replies
+                try:
+                    return attempt()
+                except _RetryableError as retry:
+                    failure = retry
+                    logger.debug(
+                        "%s %s: attempt %d/%d failed: %s %s", what, self._describe(servo_id),
+                        number, tries, self._ph.getTxRxResult(retry.result), retry.detail,
+                    )
+            assert failure is not None
+            raise self._failure_error(what, servo_id, failure, tries)
+
+    def _failure_error(
+        self, what: str, servo_id: int, failure: _RetryableError, tries: int
+    ) -> BusError:
+        plural = "try" if tries == 1 else "tries"
+        where = self._describe(servo_id if failure.servo_id is None else failure.servo_id)
+        if failure.result == COMM_RX_TIMEOUT:
+            return BusTimeoutError(
+                f"no status packet from {where} after {tries} {plural} ({what}): check the ID "
+                f"and baud rate, or run `nicu-arm scan --port {self.port_name}`"
+            )
+        bad_checksum = not failure.detail and _is_complete_packet(failure.rxpacket)
+        if bad_checksum:
+            problem = "checksum mismatch"
+        else:
+            problem = failure.detail or "truncated or malformed status packet"
+        message = (
+            f"corrupt reply from {where} after {tries} {plural} ({what}): {problem}; "
+            "check cabling and termination, and that only one program uses the port"
+        )
+        return ChecksumError(message) if bad_checksum else ProtocolError(message)
+
+    def _check_result(self, what: str, result: int, rxpacket: Sequence[int] | None = None) -> None:
+        """Raise _RetryableError for a retryable result, a BusError for any other failure."""
+        if result == COMM_SUCCESS:
+            return
+        if result in (COMM_RX_TIMEOUT, COMM_RX_CORRUPT):
+            raise _RetryableError(result, rxpacket)
+        if result == COMM_PORT_BUSY:
+            raise BusError(f"{what}: {self.port_name} is busy (used outside this Bus?)")
+        if result == COMM_TX_ERROR:
+            raise ProtocolError(f"{what}: instruction packet longer than the SDK's 250 bytes")
+        raise BusError(f"{what} on {self.port_name}: {self._ph.getTxRxResult(result)}")
+
+    def _exchange(
+        self, what: str, servo_id: int, instruction: int, params: Sequence[int]
+    ) -> StatusReply:
+        """One instruction packet and its status packet (none for broadcast). Lock held."""
+        txpacket = [0, 0, servo_id, len(params) + 2, instruction, *params, 0]
+        rxpacket, result, error = self._ph.txRxPacket(self._port, txpacket)
+        self._check_result(what, result, rxpacket)
+        if servo_id == BROADCAST_ID:
+            return StatusReply(b"", 0)
+        length = rxpacket[3] - 2
+        data = bytes(rxpacket[_PARAMETER0 : _PARAMETER0 + length])
+        return StatusReply(data, int(error))
+
+    def _receive(self, servo_id: int, length: int) -> StatusReply:
+        """The next status packet from ``servo_id`` carrying ``length`` data bytes. Lock held.
+
+        Packets from other IDs are skipped, as ``Protocol1PacketHandler.readRx`` does.
+        """
+        while True:
+            rxpacket, result = self._ph.rxPacket(self._port)
+            if result != COMM_SUCCESS:
+                raise _RetryableError(result, rxpacket, servo_id=servo_id)
+            if rxpacket[2] == servo_id:
+                break
+        error = int(rxpacket[4])
+        data = bytes(rxpacket[_PARAMETER0 : _PARAMETER0 + rxpacket[3] - 2])
+        if error == 0 and len(data) != length:
+            raise _RetryableError(
+                COMM_RX_CORRUPT,
+                detail=f"expected {length} data bytes, got {len(data)}",
+                servo_id=servo_id,
+            )
+        return StatusReply(data, error)
+
+    def _request(
+        self,
+        servo_id: int,
+        instruction: int,
+        params: Sequence[int],
+        *,
+        tries: int | None = None,
+        reply_length: int = 0,
+        raise_errors: bool = True,
+    ) -> StatusReply:
+        """A transaction with retries; checks the error byte and the reply's parameter count."""
+        what = _INSTRUCTION_NAMES[instruction]
+
+        def attempt() -> StatusReply:
+            reply = self._exchange(what, servo_id, instruction, params)
+            if servo_id != BROADCAST_ID and reply.error == 0 and len(reply.data) != reply_length:
+                raise _RetryableError(
+                    COMM_RX_CORRUPT,
+                    detail=f"expected {reply_length} data bytes, got {len(reply.data)}",
+                )
+            return reply
+
+        reply = self._attempts(what, servo_id, attempt, self.retries if tries is None else tries)
+        if raise_errors and reply.error:
+            raise servo_error_from_bits(servo_id, reply.error, what)
+        return reply
+
+    # -- instructions ------------------------------------------------------------------------
+
+    def ping(self, servo_id: int, *, tries: int | None = None) -> int | None:
+        """The Model Number of the servo at ``servo_id``, or None if nothing answers.
+
+        Sends PING, then READ of Model Number (what ``dynamixel_sdk``'s ping does, with the data
+        checked). Error bits in the PING reply are logged, not raised: an overheated servo is still
+        present. ``tries`` overrides the bus's retry count (``scan`` uses 1).
+        """
+        _check_unicast(servo_id, "ping")
+        try:
+            reply = self._request(servo_id, _INST_PING, [], tries=tries, raise_errors=False)
+        except BusTimeoutError:
+            return None
+        if reply.error:
+            logger.warning("%s answered PING with error byte 0x%02X",
+                           self._describe(servo_id), reply.error)
+        data = self._request(
+            servo_id, _INST_READ, [_MODEL_NUMBER_ADDRESS, 2], tries=tries, reply_length=2,
+            raise_errors=False,
+        ).data
+        if len(data) != 2:  # a servo with error bits set may send no data
+            where = self._describe(servo_id)
+            raise ProtocolError(f"{where} answered PING but not its Model Number")
+        return int.from_bytes(data, "little")
+
+    def scan(
+        self,
+        ids: Iterable[int] = range(BROADCAST_ID),
+        baudrates: Iterable[int] = DEFAULT_SCAN_BAUDRATES,
+        progress: Callable[[int, int], None] | None = None,
+    ) -> list[ScanHit]:
+        """Ping every ID at every baud rate (bps); the servos found, in probe order.
+
+        Changes the port's baud rate while scanning and restores it afterwards. ``progress`` is
+        called after each probe with ``(servo_id, baudrate)``. Each ID is pinged once per baud rate.
+        """
+        id_list = list(ids)
+        rates = list(baudrates)
+        for servo_id in id_list:
+            _check_unicast(servo_id, "scan")
+        original = self.baudrate
+        hits: list[ScanHit] = []
+        try:
+            for rate in rates:
+                self.set_baudrate(rate)
+                for servo_id in id_list:
+                    model_number = self.ping(servo_id, tries=1)
+                    if model_number is not None:
+                        hits.append(self._scan_hit(servo_id, model_number, rate))
+                    if progress is not None:
+                        progress(servo_id, rate)
+        finally:
+            self.set_baudrate(original)
+        return hits
+
+    def _scan_hit(self, servo_id: int, model_number: int, rate: int) -> ScanHit:
+        table = control_table_for_model_number(model_number)
+        try:
+            firmware: int | None = self.read_block(servo_id, _FIRMWARE_ADDRESS, 1)[0]
+        except BusError as error:
+            logger.warning("%s: cannot read Firmware Version: %s", self._describe(servo_id), error)
+            firmware = None
+        logger.info("found servo %d (model number %d) at %d bps", servo_id, model_number, rate)
+        return ScanHit(servo_id, model_number, table.model if table else None, firmware, rate)
+
+    def read_status(self, servo_id: int, address: int, length: int) -> StatusReply:
+        """READ ``length`` bytes from ``address``; the error byte is returned, not raised."""
+        _check_unicast(servo_id, "read")
+        return self._request(
+            servo_id, _INST_READ, [address, length], reply_length=length, raise_errors=False
+        )
+
+    def read_block(self, servo_id: int, address: int, length: int) -> bytes:
+        """READ ``length`` raw bytes from ``address``; raises on error bits."""
+        _check_unicast(servo_id, "read")
+        return self._request(servo_id, _INST_READ, [address, length], reply_length=length).data
+
+    def read(self, servo_id: int, table: ControlTable, name: str) -> int:
+        """The value of register ``name`` (register units; signed registers decoded)."""
+        register = table[name]
+        return _decode(register, self.read_block(servo_id, register.address, register.size))
+
+    def read_registers(
+        self, servo_id: int, table: ControlTable, names: Sequence[str]
+    ) -> dict[str, int]:
+        """Several registers in one READ of the block that spans them."""
+        start, length = _span(table, names)
+        return decode_registers(table, start, self.read_block(servo_id, start, length), names)
+
+    def write(self, servo_id: int, table: ControlTable, name: str, value: int) -> None:
+        """WRITE ``value`` (register units) to register ``name``; broadcast ID gets no reply."""
+        data = encode_value(table, name, value)
+        self._request(servo_id, _INST_WRITE, [table[name].address, *data])
+
+    def reg_write(self, servo_id: int, table: ControlTable, name: str, value: int) -> None:
+        """REG_WRITE: the servo stores the write and applies it on :meth:`action`."""
+        data = encode_value(table, name, value)
+        self._request(servo_id, _INST_REG_WRITE, [table[name].address, *data])
+
+    def action(self, servo_id: int = BROADCAST_ID) -> None:
+        """ACTION: apply registered writes (broadcast by default). Not retried."""
+        self._request(servo_id, _INST_ACTION, [], tries=1)
+
+    def factory_reset(self, servo_id: int) -> None:
+        """FACTORY_RESET one servo: EEPROM to factory values (ID 1, 57600 bps). Not retried."""
+        _check_unicast(servo_id, "factory reset")
+        self._request(servo_id, _INST_FACTORY_RESET, [], tries=1)
+
+    def sync_write(self, table: ControlTable, name: str, values: Mapping[int, int]) -> None:
+        """SYNC_WRITE register ``name`` of several servos in one broadcast packet (no reply)."""
+        if not values:
+            return
+        register = table[name]
+        encoded = {servo_id: encode_value(table, name, v) for servo_id, v in values.items()}
+        for servo_id in encoded:
+            _check_unicast(servo_id, "sync write")
+
+        def attempt() -> None:
+            group = GroupSyncWrite(self._port, self._ph, register.address, register.size)
+            for servo_id, data in encoded.items():
+                group.addParam(servo_id, list(data))
+            self._check_result("SYNC_WRITE", group.txPacket())
+
+        self._attempts("SYNC_WRITE", BROADCAST_ID, attempt, 1)
+
+    def bulk_read(
+        self, requests: Mapping[int, tuple[ControlTable, Sequence[str]]]
+    ) -> dict[int, dict[str, int]]:
+        """BULK_READ: for each ``{id: (table, register names)}`` the values, in one transaction.
+
+        Each servo is asked for the smallest block spanning its names; servos answer in request
+        order. The request is sent with ``Protocol1PacketHandler.bulkReadTx`` because
+        ``GroupBulkRead.txPacket`` of dynamixel-sdk 4.1.0 passes it a fourth argument (TypeError),
+        and the replies are read with ``readRx`` per servo, as ``GroupBulkRead.rxPacket`` does, but
+        keeping each reply's error byte. A non-zero error byte raises the servo's error.
+        """
+        if not requests:
+            return {}
+        spans = {sid: _span(table, names) for sid, (table, names) in requests.items()}
+        for servo_id in spans:
+            _check_unicast(servo_id, "bulk read")
+        first_id = next(iter(spans))
+
+        def attempt() -> dict[int, StatusReply]:
+            group = GroupBulkRead(self._port, self._ph)
+            for servo_id, (start, length) in spans.items():
+                group.addParam(servo_id, start, length)
+            group.makeParam()
+            self._check_result("BULK_READ", self._ph.bulkReadTx(self._port, group.param,
+                                                                3 * len(spans)))
+            return {sid: self._receive(sid, length) for sid, (_, length) in spans.items()}
+
+        replies = self._attempts("BULK_READ", first_id, attempt, self.retries)
+        values: dict[int, dict[str, int]] = {}
+        for servo_id, reply in replies.items():
+            if reply.error:
+                raise servo_error_from_bits(servo_id, reply.error, "BULK_READ")
+            table, names = requests[servo_id]
+            values[servo_id] = decode_registers(table, spans[servo_id][0], reply.data, names)
+        return values
+
+
+def _check_unicast(servo_id: int, what: str) -> None:
+    if not 0 <= servo_id < BROADCAST_ID:
+        raise ValueError(f"{what} needs a servo ID in 0..253, got {servo_id}")

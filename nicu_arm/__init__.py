@@ -1,0 +1,3 @@
+"""nicu-arm: goal babbling for Dynamixel servo arms, on the real bus or a PyBullet virtual bus."""
+
+__version__ = "0.1.0"

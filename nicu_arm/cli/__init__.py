@@ -1,0 +1,60 @@
+"""The ``nicu-arm`` command line: one module per subcommand, each with ``register`` and ``run``.
+
+``main(argv)`` returns the exit code, so tests call it in-process. Errors this project raises on
+purpose become one line on stderr and exit code 1; they never reach the user as a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from collections.abc import Sequence
+from types import ModuleType
+
+from hal.errors import NicuArmError
+from nicu_arm import __version__
+
+__all__ = ["build_parser", "main"]
+
+
+def _subcommand_modules() -> list[ModuleType]:
+    from nicu_arm.cli import scan, status, virtual_bus
+
+    return [scan, status, virtual_bus]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="nicu-arm",
+        description=(
+            "Teach a Dynamixel MX arm to reach points by goal babbling, on the real arm "
+            "(--backend serial) or on a PyBullet-backed virtual bus (--backend sim). "
+            "Positions are metres in the robot's base frame, joint angles degrees."
+        ),
+    )
+    parser.add_argument("--version", action="version", version=f"nicu-arm {__version__}")
+    parser.add_argument("-v", "--verbose", action="store_true", help="log debug messages")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for module in _subcommand_modules():
+        module.register(subparsers)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line with ``argv`` (default: ``sys.argv[1:]``); returns the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(
+        level=logging.DEBUG if args.verbose else logging.WARNING,
+        format="%(levelname)s %(name)s: %(message)s",
+    )
+    try:
+        code: int = args.run(args)
+    except NicuArmError as error:
+        print(f"nicu-arm {args.command}: error: {error}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"nicu-arm {args.command}: interrupted", file=sys.stderr)
+        return 130
+    return code

@@ -1,0 +1,101 @@
+"""``nicu-arm scan``: find the servos on a bus by pinging every ID at every baud rate."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from tqdm import tqdm
+
+from hal.bus import BROADCAST_ID, DEFAULT_SCAN_BAUDRATES, ScanHit
+from nicu_arm.cli.port_option import add_port_argument, open_bus
+
+__all__ = ["format_hits", "parse_ids", "register", "run"]
+
+
+def parse_ids(text: str) -> list[int]:
+    """IDs from ``"0-253"``, ``"11-16"`` or ``"1,3,10-12"`` (inclusive ranges), in order."""
+    ids: list[int] = []
+    try:
+        for part in text.split(","):
+            low, _, high = part.strip().partition("-")
+            first = int(low)
+            last = int(high) if high else first
+            ids.extend(range(first, last + 1))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected IDs like 0-253 or 1,3,10-12, got {text!r}"
+        ) from None
+    if not ids or not all(0 <= i < BROADCAST_ID for i in ids):
+        raise argparse.ArgumentTypeError(f"IDs must be in 0..253, got {text!r}")
+    return list(dict.fromkeys(ids))
+
+
+def format_hits(hits: list[ScanHit]) -> str:
+    """The scan result as a text table: ID, model, model number, firmware, baud rate (bps)."""
+    lines = [f"{'ID':>3}  {'model':<8} {'model no.':>9}  {'firmware':>8}  {'baud (bps)':>10}"]
+    for hit in hits:
+        firmware = "?" if hit.firmware is None else str(hit.firmware)
+        lines.append(
+            f"{hit.servo_id:>3}  {hit.model or 'unknown':<8} {hit.model_number:>9}  "
+            f"{firmware:>8}  {hit.baudrate:>10}"
+        )
+    return "\n".join(lines)
+
+
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    parser = subparsers.add_parser(
+        "scan",
+        help="find the servos on a bus (every ID at every baud rate)",
+        description=(
+            "Ping every ID at every baud rate and list the servos that answer: ID, model, "
+            "firmware and baud rate. Each silent ID costs one packet timeout (~35 ms on a real "
+            "adapter), so narrow --ids and --baud when you can."
+        ),
+    )
+    add_port_argument(parser)
+    parser.add_argument(
+        "--baud",
+        type=int,
+        nargs="+",
+        default=list(DEFAULT_SCAN_BAUDRATES),
+        metavar="B",
+        help="baud rates to try, bps (default: "
+        + " ".join(str(b) for b in DEFAULT_SCAN_BAUDRATES)
+        + ")",
+    )
+    parser.add_argument(
+        "--ids",
+        type=parse_ids,
+        default=list(range(BROADCAST_ID)),
+        metavar="RANGES",
+        help="IDs to ping, e.g. 0-253 (default) or 11-16 or 1,3,10-12",
+    )
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    ids: list[int] = args.ids
+    rates: list[int] = args.baud
+    bus = open_bus(args.port, rates[0])
+    try:
+        with tqdm(
+            total=len(ids) * len(rates), desc="scan", unit="ping", file=sys.stderr
+        ) as bar:
+
+            def progress(servo_id: int, baudrate: int) -> None:
+                bar.set_postfix_str(f"{baudrate} bps, ID {servo_id}", refresh=False)
+                bar.update(1)
+
+            hits = bus.scan(ids, rates, progress=progress)
+    finally:
+        bus.close()
+    if not hits:
+        print(
+            f"no servo answered on {args.port} (IDs {ids[0]}..{ids[-1]}, "
+            f"{', '.join(map(str, rates))} bps): check power, cabling and the adapter",
+            file=sys.stderr,
+        )
+        return 1
+    print(format_hits(hits))
+    return 0

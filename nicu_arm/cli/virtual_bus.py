@@ -1,0 +1,71 @@
+"""``nicu-arm virtual-bus``: serve a simulated arm on a pseudo-terminal, like a USB adapter."""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import threading
+from types import FrameType
+
+from hal.virtual.pty_server import PtyServer
+from nicu_arm.robot_config import load_robot
+from nicu_arm.virtual_hardware import build_virtual_bus
+
+__all__ = ["register", "run"]
+
+
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    parser = subparsers.add_parser(
+        "virtual-bus",
+        help="serve a simulated arm's servos on a pseudo-terminal",
+        description=(
+            "Start virtual Dynamixel servos for a robot and serve them on a pseudo-terminal. "
+            "The first line of stdout is the device path; open it with any Dynamixel client "
+            "(Protocol 1.0, at the robot's baud rate) as you would /dev/ttyUSB0. Serves until "
+            "SIGINT (Ctrl-C) or SIGTERM."
+        ),
+    )
+    parser.add_argument("--robot", default="nicu", help="robot name or robot YAML (default: nicu)")
+    parser.add_argument(
+        "--physics",
+        choices=["pybullet", "kinematic"],
+        default="pybullet",
+        help="what moves the joints: the PyBullet world (default) or a simple speed-limited model",
+    )
+    parser.add_argument(
+        "--realtime",
+        action="store_true",
+        help="advance simulated time with the wall clock, so clients see motion at real speed "
+        "(default: lockstep, time advances with the bus traffic)",
+    )
+    parser.add_argument("--gui", action="store_true", help="open the PyBullet window (needs a display)")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    robot = load_robot(args.robot)
+    stop = threading.Event()
+
+    def request_stop(signum: int, frame: FrameType | None) -> None:
+        stop.set()
+
+    previous = {sig: signal.signal(sig, request_stop) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        with (
+            build_virtual_bus(robot, physics=args.physics, gui=args.gui) as bus,
+            PtyServer(bus, baudrate=robot.bus.baudrate, realtime=args.realtime) as server,
+        ):
+            print(server.path, flush=True)
+            print(
+                f"serving {robot.name}: {len(robot.joints)} servos (IDs "
+                f"{', '.join(str(j.servo_id) for j in robot.joints)}) at {robot.bus.baudrate} bps; "
+                "Ctrl-C to stop",
+                file=sys.stderr,
+                flush=True,
+            )
+            stop.wait()
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    return 0

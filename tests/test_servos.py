@@ -1,0 +1,198 @@
+"""hal.servos: model check, registers by name, unit conversions, status, torque."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from hal.bus import Bus, RegisterAccessError
+from hal.control_table import control_table
+from hal.errors import BusTimeoutError, OverheatingError, WrongModelError
+from hal.ports import VirtualPortHandler
+from hal.servos import (
+    MX28,
+    MX64,
+    MXServo,
+    driver_for,
+    load_percent_from_register,
+    rad_s_to_register,
+    radians_to_ticks,
+    register_to_rad_s,
+    signed_magnitude,
+    ticks_to_radians,
+)
+from hal.virtual import KinematicJoint, KinematicWorld, VirtualBus, VirtualServo
+
+BAUD = 1_000_000
+RPM_PER_UNIT = 0.114
+
+
+def arm(*specs: tuple[str, int]) -> tuple[Bus, VirtualBus]:
+    """A bus with kinematic servos ``(model, id)``, each starting at tick 2048 (pi rad)."""
+    joints, servos = [], []
+    for model, servo_id in specs:
+        joint = KinematicJoint(control_table(model).physical, math.pi)
+        joints.append(joint)
+        servos.append(VirtualServo(model, servo_id=servo_id, baudrate=BAUD, joint=joint,
+                                   overrides={"return_delay_time": 0}))
+    virtual = VirtualBus(servos, KinematicWorld(joints))
+    return Bus(VirtualPortHandler(virtual), BAUD), virtual
+
+
+# -- conversions ------------------------------------------------------------------------------
+
+
+def test_tick_2048_is_pi_radians() -> None:
+    assert ticks_to_radians(0) == 0.0
+    assert ticks_to_radians(2048) == pytest.approx(math.pi)
+    assert ticks_to_radians(1024) == pytest.approx(math.pi / 2)
+    assert radians_to_ticks(math.pi) == 2048
+
+
+@given(st.integers(0, 4095))
+def test_ticks_round_trip_through_radians(ticks: int) -> None:
+    assert radians_to_ticks(ticks_to_radians(ticks)) == ticks
+
+
+def test_speed_units_are_0_114_rpm() -> None:
+    one_unit = RPM_PER_UNIT * 2 * math.pi / 60
+    assert register_to_rad_s(1) == pytest.approx(one_unit)
+    assert register_to_rad_s(-1023) == pytest.approx(-1023 * one_unit)
+    assert rad_s_to_register(one_unit * 100) == 100
+
+
+@given(st.integers(-1023, 1023))
+def test_speed_units_round_trip(units: int) -> None:
+    assert rad_s_to_register(register_to_rad_s(units)) == units
+
+
+def test_bit_10_is_clockwise_and_negative() -> None:
+    assert signed_magnitude(100) == 100
+    assert signed_magnitude(0x400 | 100) == -100
+    assert signed_magnitude(0x400) == 0
+    assert load_percent_from_register(0x400 | 500) == pytest.approx(-50.0)
+    assert load_percent_from_register(1023) == pytest.approx(102.3)
+
+
+# -- connect ----------------------------------------------------------------------------------
+
+
+def test_connect_checks_the_model() -> None:
+    bus, _ = arm(("MX-64", 11), ("MX-28", 15))
+    MX64(bus, 11).connect()
+    MX28(bus, 15).connect()
+    with pytest.raises(WrongModelError) as caught:
+        MX28(bus, 11).connect()
+    message = str(caught.value)
+    assert "servo 11" in message and "MX-64 (model number 310)" in message
+    assert "expected MX-28 (model number 29)" in message
+    assert isinstance(caught.value, ValueError)
+
+
+def test_connect_to_an_absent_servo_times_out() -> None:
+    bus, _ = arm(("MX-64", 11))
+    with pytest.raises(BusTimeoutError, match=r"servo 12 .*nicu-arm scan"):
+        MX64(bus, 12).connect()
+
+
+def test_driver_for_model() -> None:
+    assert driver_for("MX-64") is MX64
+    assert driver_for("MX-28") is MX28
+    assert issubclass(MX64, MXServo) and issubclass(MX28, MXServo)
+    with pytest.raises(KeyError, match="MX-106"):
+        driver_for("MX-106")
+
+
+# -- registers and motion ---------------------------------------------------------------------
+
+
+def test_registers_by_name_and_refusal_before_sending() -> None:
+    bus, _ = arm(("MX-64", 11))
+    servo = MX64(bus, 11)
+    servo.write("p_gain", 40)
+    assert servo.read("p_gain") == 40
+    with pytest.raises(RegisterAccessError):
+        servo.write("present_position", 1)
+    with pytest.raises(KeyError, match="MX-64 has no register 'nope'"):
+        servo.read("nope")
+
+
+def test_torque_on_off_and_close() -> None:
+    bus, virtual = arm(("MX-64", 11))
+    servo = MX64(bus, 11)
+    servo.torque_on()
+    assert virtual.servo(11).register_value("torque_enable") == 1
+    servo.close()
+    assert virtual.servo(11).register_value("torque_enable") == 0
+
+
+def test_goal_in_radians_moves_the_shaft_clockwise_with_negative_speed() -> None:
+    bus, virtual = arm(("MX-64", 11))
+    servo = MX64(bus, 11)
+    servo.torque_on()
+    servo.set_moving_speed(2.0)  # rad/s
+    assert servo.read("moving_speed") == rad_s_to_register(2.0)
+    servo.set_goal(math.pi / 2)
+    assert servo.read("goal_position") == 1024
+    virtual.wait(0.1)
+    assert servo.speed() == pytest.approx(-2.0, abs=0.02)
+    assert servo.position() < math.pi - 0.15
+    virtual.wait(1.0)
+    assert servo.position_ticks() == 1024
+    assert servo.position() == pytest.approx(math.pi / 2)
+    assert servo.speed() == 0.0
+
+
+def test_moving_speed_limits() -> None:
+    bus, _ = arm(("MX-28", 15))
+    servo = MX28(bus, 15)
+    servo.set_moving_speed(None)
+    assert servo.read("moving_speed") == 0
+    servo.set_moving_speed(1e-6)  # not 0, which would mean full speed
+    assert servo.read("moving_speed") == 1
+    with pytest.raises(ValueError, match="positive"):
+        servo.set_moving_speed(0.0)
+    with pytest.raises(ValueError, match="above the maximum"):
+        servo.set_moving_speed(50.0)
+
+
+def test_voltage_temperature_and_current_in_si_units() -> None:
+    bus, virtual = arm(("MX-64", 11))
+    servo = MX64(bus, 11)
+    virtual.servo(11).set_supply_voltage(11.1)
+    virtual.servo(11).set_temperature(42)
+    assert servo.voltage() == pytest.approx(11.1)
+    assert servo.temperature() == 42.0
+    assert servo.current() == pytest.approx(0.0)
+    servo.write("current", 2048 + 100)
+    assert servo.current() == pytest.approx(0.45)
+    assert servo.load_percent() == 0.0
+
+
+def test_status_reports_every_field() -> None:
+    bus, _ = arm(("MX-64", 11))
+    servo = MX64(bus, 11)
+    status = servo.status()
+    assert status.servo_id == 11 and status.model == "MX-64"
+    assert status.position_ticks == 2048
+    assert status.position_rad == pytest.approx(math.pi)
+    assert status.speed_rad_s == 0.0 and status.load_percent == 0.0
+    assert status.voltage_v == pytest.approx(12.0) and status.temperature_c == 30.0
+    assert not status.torque_enabled and status.torque_limit == 1023
+    assert status.error_bits == 0 and status.errors == []
+
+
+def test_status_reports_error_bits_instead_of_raising() -> None:
+    bus, virtual = arm(("MX-28", 15))
+    servo = MX28(bus, 15)
+    virtual.servo(15).set_temperature(90)
+    with pytest.raises(OverheatingError):
+        servo.temperature()
+    status = servo.status()
+    assert status.error_bits == OverheatingError.bit
+    assert status.errors == ["overheating error"]
+    assert status.temperature_c == 90.0
+    assert status.torque_limit == 0  # the default Shutdown mask cut the torque
