@@ -1,0 +1,610 @@
+"""A PyBullet world behind the virtual servos: the arm's URDF, gravity, contacts and the MX motor.
+
+:class:`PyBulletWorld` is a :class:`~hal.virtual.joint_model.World`: it owns one PyBullet client
+(``p.DIRECT`` unless ``gui=True``), one URDF with a fixed base, gravity along the world's -z and
+self-collision between links that are not parent and child (PyBullet's
+``URDF_USE_SELF_COLLISION`` rule; pairs of links welded to the fixed base are skipped too).
+Each servo's output shaft becomes a :class:`PyBulletJoint` (a
+:class:`~hal.virtual.joint_model.JointModel`) through :meth:`PyBulletWorld.add_joint`.
+
+Time. The world steps PyBullet in whole steps of ``time_step`` seconds (2 ms by default). The bus
+calls :meth:`PyBulletWorld.advance` with whatever simulated time has passed (0.1 ms of bus
+traffic, 50 ms of waiting); the world adds it up in integer nanoseconds and steps once per whole
+``time_step`` accumulated, so the same sequence of calls always gives the same, bit-identical
+states. The remainder waits for the next call.
+
+Frames and units. World frame = the URDF root link's frame (the base is fixed at the origin),
+metres and radians. Shaft angles are ``ticks * 2*pi / 4096`` (see
+:mod:`hal.virtual.joint_model`); a joint maps them to its URDF angle with
+``q = direction * (shaft - mounting_offset_ticks * 2*pi / 4096)``.
+
+The motor (the firmware's position loop). PyBullet's default velocity motors are switched off and
+every servo joint is driven by PyBullet's implicit joint motor in ``POSITION_CONTROL``: at each
+step the constraint solver picks the joint torque that makes the next joint velocity
+
+    v = clip(positionGain * (goal - q) / time_step, -max_speed, +max_speed)
+
+using at most ``max_torque`` (Torque Limit x stall torque) in either direction. So Moving Speed is
+the velocity cap, Torque Limit the force cap, and the P gain sets how fast the error closes.
+
+Gain mapping. We read the firmware's ``Kp = P/8`` as PWM duty per tick of position error in units
+of 1/32 of full duty: duty = ``P * error_ticks / 256``, full duty at ``256 / P`` ticks (8 ticks,
+0.7 degrees, at the default P = 32). A DC motor at duty ``u`` stalls at ``u * stall_torque`` and
+runs free at ``u * no_load_speed``.
+
+- Torque side: the stall stiffness ``k = stall_torque * P / 256 * 4096 / (2*pi)`` N*m per shaft
+  radian (:func:`stall_stiffness`): 489 N*m/rad for an MX-64, 204 N*m/rad for an MX-28 at
+  P = 32, under which the NICU arm's gravity load (< 1 N*m per joint) would deflect it by less
+  than 2 ticks.
+- Speed side, which is what is simulated: the error closes at the rate
+  ``lambda = no_load_speed * P / 256 * 4096 / (2*pi)`` (1/s, :func:`convergence_rate`), i.e.
+  ``positionGain = min(1, lambda * time_step)``. For an MX-64 at P = 32, lambda = 537/s: at the
+  default 2 ms step the motor asks to close the whole error in one step, within its caps.
+
+The implicit motor is stiffer than ``k``: while the load needs less than ``max_torque`` it holds
+the goal with no static error (so P = 32 holds the arm within a tick, not just a few), and it is
+stable at any P for links of any inertia; an explicit torque law at 489 N*m/rad would not be, for
+the NICU's 1 g gripper finger, at any affordable time step. Static deflection under load
+(compliance) is therefore not modelled. P = 0 gives no drive (limp). The I and D gains are
+accepted and not modelled.
+
+Limits. Goals are not clamped to the URDF limits: a goal beyond a mechanical stop pushes the
+joint into PyBullet's joint-limit constraint with the full torque limit, as a real servo pushes
+against a stop. :meth:`PyBulletWorld.set_joint_angles` (a teleport, ``resetJointState``) ignores
+limits in PyBullet, so it checks them itself and re-sends the motor targets afterwards.
+
+Joints without a servo (the left arm, say) are held at the angle they have when the URDF is
+loaded (zero) by a stiff motor of :data:`HOLD_TORQUE_NM`; :meth:`PyBulletWorld.set_joint_angles`
+moves where they are held.
+
+Not here: stall and overload detection, Present Load scaling, temperature — those belong to the
+servo firmware, which reads ``ShaftState.torque`` (the motor torque PyBullet applied during the
+last step, ``getJointState(...)[3]``).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import struct
+import time
+import zlib
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+import numpy as np
+import pybullet as p
+
+from hal.control_table import ServoPhysics
+from hal.errors import NotConnectedError
+from hal.virtual.joint_model import DriveCommand, ShaftState
+
+__all__ = [
+    "DEFAULT_SOLVER_ITERATIONS",
+    "DEFAULT_TIME_STEP",
+    "HOLD_TORQUE_NM",
+    "MOVING_SPEED_THRESHOLD",
+    "PyBulletJoint",
+    "PyBulletWorld",
+    "convergence_rate",
+    "stall_stiffness",
+]
+
+DEFAULT_TIME_STEP = 2e-3
+"""Physics time step in seconds (500 Hz): the MX-64's error closes in one step at P = 32."""
+
+DEFAULT_SOLVER_ITERATIONS = 20
+"""PyBullet's ``numSolverIterations``: enough for a 12-motor arm, and 35 % cheaper than 50."""
+
+HOLD_TORQUE_NM = 50.0
+"""Torque (N*m) of the motor that holds a URDF joint without a servo."""
+
+MOVING_SPEED_THRESHOLD = 0.05
+"""Shaft speed (rad/s, about 4 Present Speed units) above which a driven shaft counts as moving."""
+
+_TICKS = 4096
+_RAD_PER_TICK = 2 * math.pi / _TICKS
+_RPM_TO_RAD_S = 2 * math.pi / 60
+_FULL_DUTY_P_TICKS = 256
+"""P * error_ticks at which the firmware's duty reaches 100 %."""
+_NS_PER_S = 1_000_000_000
+_MOVABLE = (p.JOINT_REVOLUTE, p.JOINT_PRISMATIC)
+
+
+def stall_stiffness(physics: ServoPhysics, p_gain: int) -> float:
+    """The firmware's position stiffness at stall, N*m per shaft radian, for a P Gain value."""
+    return (
+        physics.stall_torque_nm
+        * p_gain
+        / _FULL_DUTY_P_TICKS
+        * physics.ticks_per_revolution
+        / (2 * math.pi)
+    )
+
+
+def convergence_rate(physics: ServoPhysics, p_gain: int) -> float:
+    """The rate (1/s) at which the position error closes when unloaded, for a P Gain value."""
+    no_load = physics.no_load_speed_rpm * _RPM_TO_RAD_S
+    return no_load * p_gain / _FULL_DUTY_P_TICKS * physics.ticks_per_revolution / (2 * math.pi)
+
+
+@dataclass(frozen=True)
+class _JointInfo:
+    index: int
+    name: str
+    child_link: str
+    lower: float
+    upper: float
+    movable: bool
+
+
+class PyBulletJoint:
+    """One servo's output shaft, driven like the MX firmware drives it (see the module docstring).
+
+    Made by :meth:`PyBulletWorld.add_joint`. Angles in shaft radians, speeds in rad/s, torques
+    in N*m, all counter-clockwise positive as the servo counts ticks. Starts limp (Torque Enable
+    is 0 at power-on) until the first :meth:`command` with ``torque_enabled``.
+    """
+
+    def __init__(
+        self,
+        world: PyBulletWorld,
+        info: _JointInfo,
+        direction: int,
+        mounting_offset_ticks: int,
+        physics: ServoPhysics,
+        initial_angle: float,
+    ) -> None:
+        self._world = world
+        self._info = info
+        self.direction = direction
+        self.mounting_offset_ticks = mounting_offset_ticks
+        self.physics = physics
+        self._offset = mounting_offset_ticks * _RAD_PER_TICK
+        self._tick = 2 * math.pi / physics.ticks_per_revolution
+        self._drive = DriveCommand(
+            torque_enabled=False,
+            goal_angle=initial_angle,
+            max_speed=physics.no_load_speed_rpm * _RPM_TO_RAD_S,
+            max_torque=0.0,
+            p_gain=0,
+            i_gain=0,
+            d_gain=0,
+        )
+
+    @property
+    def urdf_joint(self) -> str:
+        """The name of the URDF joint this shaft turns."""
+        return self._info.name
+
+    @property
+    def drive(self) -> DriveCommand:
+        """The drive command in force."""
+        return self._drive
+
+    @property
+    def driving(self) -> bool:
+        """Whether the motor pushes at all (torque on, a torque limit and a P gain above 0)."""
+        d = self._drive
+        return d.torque_enabled and d.max_torque > 0 and d.p_gain > 0
+
+    def joint_angle(self, shaft_angle: float) -> float:
+        """The URDF joint angle (rad) for a shaft angle (rad)."""
+        return self.direction * (shaft_angle - self._offset)
+
+    def shaft_angle(self, joint_angle: float) -> float:
+        """The shaft angle (rad) for a URDF joint angle (rad)."""
+        return self.direction * joint_angle + self._offset
+
+    def command(self, drive: DriveCommand) -> None:
+        self._drive = drive
+        self._apply()
+
+    def state(self) -> ShaftState:
+        q, dq, torque = self._world._joint_state(self._info.index)
+        angle = self.shaft_angle(q)
+        velocity = self.direction * dq
+        moving = self.driving and (
+            abs(self._drive.goal_angle - angle) > self._tick
+            or abs(velocity) > MOVING_SPEED_THRESHOLD
+        )
+        # A limp motor applies nothing; PyBullet keeps reporting its last torque.
+        torque = self.direction * torque if self.driving else 0.0
+        return ShaftState(angle=angle, velocity=velocity, torque=torque, moving=moving)
+
+    def _apply(self) -> None:
+        """Send the drive command to PyBullet's motor (also after a teleport)."""
+        d = self._drive
+        client = self._world.client_id
+        if not self.driving:
+            p.setJointMotorControl2(
+                self._world.body_id,
+                self._info.index,
+                p.VELOCITY_CONTROL,
+                targetVelocity=0.0,
+                force=0.0,
+                physicsClientId=client,
+            )
+            return
+        gain = min(1.0, convergence_rate(self.physics, d.p_gain) * self._world.time_step)
+        p.setJointMotorControl2(
+            self._world.body_id,
+            self._info.index,
+            p.POSITION_CONTROL,
+            targetPosition=self.joint_angle(d.goal_angle),
+            targetVelocity=0.0,
+            positionGain=gain,
+            velocityGain=1.0,
+            maxVelocity=max(d.max_speed, 0.0),
+            force=d.max_torque,
+            physicsClientId=client,
+        )
+
+
+class PyBulletWorld:
+    """One URDF in one PyBullet client, stepped in fixed time steps (see the module docstring).
+
+    ``urdf_path`` is a real file path (``urdf.URDF_DIR / "nicu.urdf"``). ``time_step`` in seconds
+    must be a whole number of nanoseconds. ``gui=True`` opens PyBullet's window and needs an X
+    display. ``realtime=True`` makes :meth:`advance` also wait until wall-clock time has caught
+    up with simulated time; the bus remains the only source of time (it calls :meth:`advance`),
+    the world only paces it, and when the simulation is slower than real time it falls behind
+    rather than skipping steps. ``solver_iterations`` is PyBullet's ``numSolverIterations``.
+    """
+
+    def __init__(
+        self,
+        urdf_path: str | Path,
+        *,
+        time_step: float = DEFAULT_TIME_STEP,
+        gui: bool = False,
+        realtime: bool = False,
+        gravity: float = 9.81,
+        solver_iterations: int = DEFAULT_SOLVER_ITERATIONS,
+    ) -> None:
+        path = Path(urdf_path).resolve()
+        if not path.is_file():
+            raise FileNotFoundError(f"no URDF at {path}")
+        step_ns = round(time_step * _NS_PER_S)
+        if step_ns <= 0 or abs(step_ns / _NS_PER_S - time_step) > 1e-15:
+            raise ValueError(f"time_step {time_step!r} s is not a positive whole number of ns")
+        if gui and not os.environ.get("DISPLAY"):
+            raise NotConnectedError(
+                "gui=True needs an X display and DISPLAY is not set: "
+                "run with gui=False and use PyBulletWorld.render() for pictures"
+            )
+        self.urdf_path = path
+        self.time_step = step_ns / _NS_PER_S
+        self.realtime = realtime
+        self._step_ns = step_ns
+        self._pending_ns = 0
+        self._steps = 0
+        self._revision = 0
+        self._cache_revision = -1
+        self._cache: dict[int, tuple[float, float, float]] = {}
+        self._wall_start: float | None = None
+        self._joints: dict[str, PyBulletJoint] = {}
+        self._held: dict[int, float] = {}
+        self.client_id: int = p.connect(p.GUI if gui else p.DIRECT)
+        if self.client_id < 0:
+            raise NotConnectedError("PyBullet could not start a physics client")
+        try:
+            self._setup(gravity, solver_iterations)
+        except BaseException:
+            self.close()
+            raise
+
+    def _setup(self, gravity: float, solver_iterations: int) -> None:
+        cid = self.client_id
+        p.setPhysicsEngineParameter(
+            fixedTimeStep=self.time_step,
+            numSubSteps=0,
+            numSolverIterations=solver_iterations,
+            deterministicOverlappingPairs=1,
+            physicsClientId=cid,
+        )
+        p.setGravity(0.0, 0.0, -gravity, physicsClientId=cid)
+        self.body_id: int = p.loadURDF(
+            str(self.urdf_path),
+            useFixedBase=True,
+            flags=p.URDF_USE_SELF_COLLISION | p.URDF_USE_INERTIA_FROM_FILE,
+            physicsClientId=cid,
+        )
+        self.base_link: str = p.getBodyInfo(self.body_id, physicsClientId=cid)[0].decode()
+        self._info: dict[str, _JointInfo] = {}
+        self._link_index: dict[str, int] = {self.base_link: -1}
+        for index in range(p.getNumJoints(self.body_id, physicsClientId=cid)):
+            raw = p.getJointInfo(self.body_id, index, physicsClientId=cid)
+            info = _JointInfo(
+                index=index,
+                name=raw[1].decode(),
+                child_link=raw[12].decode(),
+                lower=float(raw[8]),
+                upper=float(raw[9]),
+                movable=raw[2] in _MOVABLE,
+            )
+            self._info[info.name] = info
+            self._link_index[info.child_link] = index
+            if info.movable:
+                self._held[index] = 0.0
+                self._hold(index)
+        self._ignore_welded_pairs()
+
+    def _ignore_welded_pairs(self) -> None:
+        """Skip contacts between links welded to the base: they can never move apart."""
+        parent = {
+            info.index: p.getJointInfo(self.body_id, info.index, physicsClientId=self.client_id)[16]
+            for info in self._info.values()
+        }
+        by_index = {info.index: info for info in self._info.values()}
+
+        def welded(index: int) -> bool:
+            while index != -1:
+                if by_index[index].movable:
+                    return False
+                index = parent[index]
+            return True
+
+        static = [-1, *(i for i in by_index if welded(i))]
+        for a_pos, a in enumerate(static):
+            for b in static[a_pos + 1 :]:
+                p.setCollisionFilterPair(
+                    self.body_id, self.body_id, a, b, 0, physicsClientId=self.client_id
+                )
+
+    # -- World -------------------------------------------------------------------------------
+
+    def advance(self, seconds: float) -> None:
+        """Move simulated time forward by ``seconds`` (>= 0), stepping in whole time steps."""
+        if seconds < 0:
+            raise ValueError(f"cannot advance by {seconds} s: time only moves forward")
+        self._pending_ns += round(seconds * _NS_PER_S)
+        steps, self._pending_ns = divmod(self._pending_ns, self._step_ns)
+        if steps:
+            cid = self.client_id
+            step = p.stepSimulation
+            for _ in range(steps):
+                step(physicsClientId=cid)
+            self._steps += steps
+            self._revision += 1
+        if self.realtime:
+            self._pace()
+
+    def _pace(self) -> None:
+        now = time.perf_counter()
+        if self._wall_start is None:
+            self._wall_start = now - self.time
+        lag = self._wall_start + self.time - now
+        if lag > 0:
+            time.sleep(lag)
+
+    @property
+    def time(self) -> float:
+        """Simulated time stepped so far, seconds (excluding the not yet stepped remainder)."""
+        return self._steps * self._step_ns / _NS_PER_S
+
+    # -- joints ------------------------------------------------------------------------------
+
+    def add_joint(
+        self,
+        urdf_joint: str,
+        direction: int,
+        mounting_offset_ticks: int,
+        physics: ServoPhysics,
+        initial_angle: float,
+    ) -> PyBulletJoint:
+        """Put a servo on ``urdf_joint`` and return its shaft.
+
+        ``direction`` is +1 when the URDF angle grows with ticks, -1 when the servo is mounted
+        the other way round; ``mounting_offset_ticks`` the tick at which the URDF angle is zero.
+        The joint is teleported to the shaft angle ``initial_angle`` (rad), which must map inside
+        the URDF limits, and starts limp.
+        """
+        if direction not in (1, -1):
+            raise ValueError(f"direction must be +1 or -1, not {direction}")
+        info = self._movable(urdf_joint)
+        if urdf_joint in self._joints:
+            raise ValueError(f"joint {urdf_joint!r} already has a servo")
+        joint = PyBulletJoint(self, info, direction, mounting_offset_ticks, physics, initial_angle)
+        self._held.pop(info.index)
+        self._joints[urdf_joint] = joint
+        joint.command(joint.drive)
+        self.set_joint_angles({urdf_joint: joint.joint_angle(initial_angle)})
+        return joint
+
+    @property
+    def joints(self) -> dict[str, PyBulletJoint]:
+        """The servo joints by URDF joint name."""
+        return dict(self._joints)
+
+    @property
+    def joint_names(self) -> list[str]:
+        """Every movable URDF joint, in URDF order."""
+        return [name for name, info in self._info.items() if info.movable]
+
+    def joint_limits(self, urdf_joint: str) -> tuple[float, float]:
+        """The URDF ``[lower, upper]`` limits of a joint, rad."""
+        info = self._movable(urdf_joint)
+        return info.lower, info.upper
+
+    def joint_angle(self, urdf_joint: str) -> float:
+        """The present URDF angle of a joint, rad."""
+        return self._joint_state(self._movable(urdf_joint).index)[0]
+
+    def set_joint_angles(self, angles: Mapping[str, float]) -> None:
+        """Teleport joints to URDF angles (rad) at rest, for tests and calibration.
+
+        Checks the URDF limits (PyBullet's reset does not) and re-sends the motor targets: servo
+        joints keep their goal and, if driven, head back to it; joints without a servo are held
+        at the new angle.
+        """
+        infos = [(self._movable(name), float(q)) for name, q in angles.items()]
+        for info, q in infos:
+            if info.lower <= info.upper and not info.lower <= q <= info.upper:
+                raise ValueError(
+                    f"{info.name} = {q:.4f} rad is outside its URDF limits "
+                    f"[{info.lower:.4f}, {info.upper:.4f}]"
+                )
+        for info, q in infos:
+            p.resetJointState(self.body_id, info.index, q, 0.0, physicsClientId=self.client_id)
+            if info.index in self._held:
+                self._held[info.index] = q
+                self._hold(info.index)
+            else:
+                self._joints[info.name]._apply()
+        self._revision += 1
+
+    def _movable(self, urdf_joint: str) -> _JointInfo:
+        info = self._info.get(urdf_joint)
+        if info is None or not info.movable:
+            known = ", ".join(self.joint_names)
+            raise KeyError(
+                f"{self.urdf_path.name} has no movable joint {urdf_joint!r}; known: {known}"
+            )
+        return info
+
+    def _hold(self, index: int) -> None:
+        p.setJointMotorControl2(
+            self.body_id,
+            index,
+            p.POSITION_CONTROL,
+            targetPosition=self._held[index],
+            targetVelocity=0.0,
+            positionGain=0.5,
+            velocityGain=1.0,
+            force=HOLD_TORQUE_NM,
+            physicsClientId=self.client_id,
+        )
+
+    def _joint_state(self, index: int) -> tuple[float, float, float]:
+        """(angle rad, velocity rad/s, applied motor torque N*m) of a URDF joint, cached."""
+        if self._cache_revision != self._revision:
+            indices = [info.index for info in self._info.values() if info.movable]
+            states = p.getJointStates(self.body_id, indices, physicsClientId=self.client_id)
+            self._cache = {i: (s[0], s[1], s[3]) for i, s in zip(indices, states, strict=True)}
+            self._cache_revision = self._revision
+        return self._cache[index]
+
+    # -- geometry, obstacles, pictures -------------------------------------------------------
+
+    def link_position(self, link_name: str) -> np.ndarray:
+        """World position (m) of a URDF link's frame origin, shape (3,)."""
+        index = self._link_index.get(link_name)
+        if index is None:
+            known = ", ".join(self._link_index)
+            raise KeyError(f"{self.urdf_path.name} has no link {link_name!r}; known: {known}")
+        cid = self.client_id
+        if index == -1:
+            position = p.getBasePositionAndOrientation(self.body_id, physicsClientId=cid)[0]
+        else:
+            position = p.getLinkState(
+                self.body_id, index, computeForwardKinematics=True, physicsClientId=cid
+            )[4]
+        return np.asarray(position, dtype=float)
+
+    def add_obstacle(self, position: Sequence[float], half_extents: Sequence[float]) -> int:
+        """Add a static box centred at ``position`` (m, world frame) and return its body id."""
+        cid = self.client_id
+        extents = [float(v) for v in half_extents]
+        shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=extents, physicsClientId=cid)
+        visual = p.createVisualShape(
+            p.GEOM_BOX, halfExtents=extents, rgbaColor=[0.8, 0.2, 0.2, 1.0], physicsClientId=cid
+        )
+        body: int = p.createMultiBody(
+            baseMass=0.0,
+            baseCollisionShapeIndex=shape,
+            baseVisualShapeIndex=visual,
+            basePosition=[float(v) for v in position],
+            physicsClientId=cid,
+        )
+        return body
+
+    def render(
+        self,
+        path_png: str | Path,
+        width: int = 640,
+        height: int = 480,
+        *,
+        target: Sequence[float] = (0.0, 0.0, 0.0),
+        distance: float = 1.2,
+        yaw: float = 45.0,
+        pitch: float = -20.0,
+        fov: float = 60.0,
+    ) -> Path:
+        """Render the scene headless (``ER_TINY_RENDERER``) to an RGB PNG and return its path.
+
+        The camera looks at ``target`` (m, world frame) from ``distance`` (m); ``yaw``, ``pitch``
+        and ``fov`` (vertical field of view) in degrees.
+        """
+        cid = self.client_id
+        view = p.computeViewMatrixFromYawPitchRoll(
+            cameraTargetPosition=[float(v) for v in target],
+            distance=distance,
+            yaw=yaw,
+            pitch=pitch,
+            roll=0.0,
+            upAxisIndex=2,
+            physicsClientId=cid,
+        )
+        projection = p.computeProjectionMatrixFOV(
+            fov=fov, aspect=width / height, nearVal=0.01, farVal=10.0, physicsClientId=cid
+        )
+        image: Any = p.getCameraImage(
+            width,
+            height,
+            viewMatrix=view,
+            projectionMatrix=projection,
+            renderer=p.ER_TINY_RENDERER,
+            physicsClientId=cid,
+        )[2]
+        rgba = np.reshape(np.asarray(image, dtype=np.uint8), (height, width, 4))
+        out = Path(path_png)
+        out.write_bytes(_png(rgba[:, :, :3]))
+        return out
+
+    # -- lifetime ----------------------------------------------------------------------------
+
+    @property
+    def closed(self) -> bool:
+        """Whether :meth:`close` has been called."""
+        return self.client_id < 0
+
+    def close(self) -> None:
+        """Disconnect the PyBullet client; further calls fail. Safe to call twice."""
+        if self.client_id >= 0:
+            if p.isConnected(physicsClientId=self.client_id):
+                p.disconnect(physicsClientId=self.client_id)
+            self.client_id = -1
+
+    def __enter__(self) -> PyBulletWorld:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        traceback: TracebackType | None,
+    ) -> None:
+        self.close()
+
+
+def _png(rgb: np.ndarray) -> bytes:
+    """Encode an (height, width, 3) uint8 image as PNG (8-bit RGB, no filtering)."""
+    height, width, _ = rgb.shape
+    rows = np.zeros((height, 1 + 3 * width), dtype=np.uint8)
+    rows[:, 1:] = rgb.reshape(height, 3 * width)
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        body = kind + data
+        return struct.pack(">I", len(data)) + body + struct.pack(">I", zlib.crc32(body))
+
+    header = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
+    return (
+        b"\x89PNG\r\n\x1a\n"
+        + chunk(b"IHDR", header)
+        + chunk(b"IDAT", zlib.compress(rows.tobytes(), 6))
+        + chunk(b"IEND", b"")
+    )
