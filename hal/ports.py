@@ -68,22 +68,23 @@ class VirtualPortHandler(PortHandler):  # type: ignore[misc]
 
     def readPort(self, length: int) -> bytes:  # noqa: N802 (SDK API)
         if not self.is_open:
-            self._let_time_pass()  # so the SDK's timeout still elapses
+            self._let_time_pass(length)  # so the SDK's timeout still elapses
             return b""
         data = self.bus.read(length)
-        if not data:
-            self._let_time_pass()
-            data = self.bus.read(length)
+        if len(data) < length:
+            self._let_time_pass(length - len(data))
+            data += self.bus.read(length - len(data))
         return data
 
     def getCurrentTime(self) -> float:  # noqa: N802 (SDK API)
         return self.bus.now * 1000.0
 
-    def _let_time_pass(self) -> None:
-        """Advance the clock to the next reply byte, but never past the packet timeout."""
+    def _let_time_pass(self, wanted: int) -> None:
+        """Advance the clock until ``wanted`` more reply bytes have arrived (or all that are in
+        flight), but never past the packet timeout."""
         now = self.bus.now
         deadline = (self.packet_start_time + self.packet_timeout) / 1000.0 + _TIMEOUT_MARGIN
-        arrival = self.bus.next_arrival()
+        arrival = self.bus.arrival_of(wanted)
         target = deadline if arrival is None else min(arrival, deadline)
         if target <= now:
             target = now + byte_time(self.baudrate)

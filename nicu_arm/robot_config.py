@@ -64,7 +64,8 @@ class SafetyConfig:
 
     ``max_step`` in radians per command and joint; ``moving_speed`` and ``torque_limit`` in
     register units (Moving Speed 0 = no-load speed); load in percent of the torque limit,
-    temperature in °C, voltages in volts.
+    temperature in °C, voltages in volts; ``load_trip_time`` is how long (s) the load may stay
+    above its limit before the watchdog stops the arm.
     """
 
     max_step: float
@@ -72,6 +73,7 @@ class SafetyConfig:
     serial_moving_speed: int
     torque_limit: int
     max_load_percent: float
+    load_trip_time: float
     max_temperature_c: float
     min_voltage_v: float
     max_voltage_v: float
@@ -184,6 +186,7 @@ def _parse_safety(raw: Any, path: str) -> SafetyConfig:
         serial_moving_speed=_get(raw, "serial_moving_speed", (int,), path, where),
         torque_limit=_get(raw, "torque_limit", (int,), path, where),
         max_load_percent=float(_get(raw, "max_load_percent", number, path, where)),
+        load_trip_time=float(_get(raw, "load_trip_time_s", number, path, where)),
         max_temperature_c=float(_get(raw, "max_temperature_c", number, path, where)),
         min_voltage_v=float(_get(raw, "min_voltage_v", number, path, where)),
         max_voltage_v=float(_get(raw, "max_voltage_v", number, path, where)),

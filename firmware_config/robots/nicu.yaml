@@ -42,6 +42,7 @@ safety:
   serial_moving_speed: 100   # ~11 rpm on the real arm
   torque_limit: 800          # Torque Limit register (0-1023)
   max_load_percent: 95
+  load_trip_time_s: 0.5     # s above max_load_percent before the watchdog stops the arm
   max_temperature_c: 70
   min_voltage_v: 10.0
   max_voltage_v: 14.8

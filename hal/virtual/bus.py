@@ -12,7 +12,10 @@ Timing model (all in simulated seconds, :attr:`VirtualBus.now`):
   servo's status packet, the chain stops at the first listed servo that does not answer.
 - Servos see only bytes sent at their own baud rate (within 3 %); other bytes are lost to them.
 - The :class:`~hal.virtual.joint_model.World` is advanced with the clock, so a READ sees the shaft
-  where it is at the moment the READ is executed.
+  where it is at the moment the READ is executed; after the World, every servo's firmware
+  (:meth:`~hal.virtual.servo.VirtualServo.advance`: overload, heat) is advanced by the same step.
+- :meth:`VirtualBus.call_at` runs an action when the clock reaches a given time; the clock stops
+  there (World and servos included) before it goes on, so timed faults happen on time.
 
 Fault injection hooks in through :attr:`VirtualBus.reply_filter`: it sees every
 :class:`ScheduledReply` before it goes on the wire and returns it unchanged, a changed copy
@@ -22,6 +25,8 @@ Fault injection hooks in through :attr:`VirtualBus.reply_filter`: it sees every
 from __future__ import annotations
 
 import bisect
+import heapq
+import itertools
 import logging
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -81,6 +86,8 @@ class VirtualBus:
         self._fed = 0  # bytes fed to the parser so far
         self._incoming: list[tuple[float, int, int]] = []  # (arrival s, sequence, byte)
         self._sequence = 0
+        self._timers: list[tuple[float, int, Callable[[], None]]] = []  # heap: (due s, n, action)
+        self._timer_count = itertools.count()
 
     @property
     def now(self) -> float:
@@ -93,6 +100,21 @@ class VirtualBus:
             if candidate.servo_id == servo_id:
                 return candidate
         raise KeyError(f"no virtual servo with ID {servo_id} on this bus")
+
+    def set_supply_voltage(self, volts: float) -> None:
+        """Set the supply voltage (V) of every servo on the bus (they share the power lines)."""
+        for servo in self.servos:
+            servo.set_supply_voltage(volts)
+
+    def call_at(self, moment: float, action: Callable[[], None]) -> None:
+        """Run ``action`` when the simulated clock reaches ``moment`` (s); now if it has already.
+
+        Actions due at the same moment run in the order they were scheduled.
+        """
+        if moment <= self._now:
+            action()
+            return
+        heapq.heappush(self._timers, (moment, next(self._timer_count), action))
 
     # -- the wire ----------------------------------------------------------------------------
 
@@ -139,6 +161,13 @@ class VirtualBus:
         """Simulated time (s) of the oldest unread reply byte, or None."""
         return self._incoming[0][0] if self._incoming else None
 
+    def arrival_of(self, count: int) -> float | None:
+        """Simulated time (s) by which ``count`` unread reply bytes will have arrived (or all
+        of them, if fewer are in flight); None if none are."""
+        if not self._incoming or count <= 0:
+            return None
+        return self._incoming[min(count, len(self._incoming)) - 1][0]
+
     def wait(self, seconds: float) -> None:
         """Let ``seconds`` of simulated time pass (the World moves with it)."""
         if seconds > 0:
@@ -147,11 +176,22 @@ class VirtualBus:
     # -- internals ---------------------------------------------------------------------------
 
     def _advance_to(self, moment: float) -> None:
+        while self._timers and self._timers[0][0] <= moment:
+            due, _, action = heapq.heappop(self._timers)
+            self._step_to(due)
+            action()
+        self._step_to(moment)
+
+    def _step_to(self, moment: float) -> None:
+        """Move the clock to ``moment``: the World first, then every servo's firmware."""
         if moment <= self._now:
             return
+        seconds = moment - self._now
         if self.world is not None:
-            self.world.advance(moment - self._now)
+            self.world.advance(seconds)
         self._now = moment
+        for servo in self.servos:
+            servo.advance(seconds)
 
     def _deliver(self, parsed: ParsedPacket, baudrate: int) -> None:
         target = parsed.packet.servo_id

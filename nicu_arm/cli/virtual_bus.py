@@ -10,7 +10,7 @@ from types import FrameType
 
 from hal.virtual.pty_server import PtyServer
 from nicu_arm.robot_config import load_robot
-from nicu_arm.virtual_hardware import build_virtual_bus
+from nicu_arm.virtual_hardware import build_virtual_hardware
 
 __all__ = ["register", "run"]
 
@@ -39,7 +39,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="advance simulated time with the wall clock, so clients see motion at real speed "
         "(default: lockstep, time advances with the bus traffic)",
     )
-    parser.add_argument("--gui", action="store_true", help="open the PyBullet window (needs a display)")
+    parser.add_argument(
+        "--gui", action="store_true", help="open the PyBullet window (needs a display)"
+    )
     parser.set_defaults(run=run)
 
 
@@ -53,8 +55,12 @@ def run(args: argparse.Namespace) -> int:
     previous = {sig: signal.signal(sig, request_stop) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
         with (
-            build_virtual_bus(robot, physics=args.physics, gui=args.gui) as bus,
-            PtyServer(bus, baudrate=robot.bus.baudrate, realtime=args.realtime) as server,
+            build_virtual_hardware(
+                robot, args.physics, gui=args.gui, realtime=args.realtime
+            ) as hardware,
+            PtyServer(
+                hardware.bus, baudrate=robot.bus.baudrate, realtime=args.realtime
+            ) as server,
         ):
             print(server.path, flush=True)
             print(

@@ -1,0 +1,290 @@
+"""The Arm: joint space in radians and the hand position, on the simulator or the real bus.
+
+An :class:`Arm` speaks to its servos through :class:`hal.bus.Bus` and the MX drivers, whichever
+port the bytes go to (a serial device, a pseudo-terminal, or the in-process virtual bus). Joint
+angles are URDF joint angles in radians, in the order of the robot config's joints; positions are
+metres in the robot's base frame (the URDF root link). Every move passes the safety policy:
+limits (rejected or saturated), step clamp into waypoints, collision check, and a watchdog while
+the servos move.
+
+How the hand position is sensed is a seam (:class:`HandSensor`): on the simulator it is
+PyBullet's ``hand`` link; on hardware it is forward kinematics of the measured joints (an external
+tracker would be another sensor).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Literal, Protocol
+
+import numpy as np
+
+from hal.bus import Bus
+from hal.errors import BusTimeoutError, OverheatingError, OverloadError, ServoError
+from hal.servos import MXServo, driver_for
+from nicu_arm.calibration import Calibration
+from nicu_arm.kinematics import Kinematics
+from nicu_arm.robot_config import RobotConfig
+from nicu_arm.safety import SafetyPolicy, ServoReading, Watchdog, WatchdogError
+
+__all__ = ["Arm", "HandSensor", "KinematicHandSensor", "MoveResult", "MoveTimeoutError"]
+
+_log = logging.getLogger(__name__)
+
+# Present Position (36) .. Moving (46): one READ per servo gives position, speed, load, voltage,
+# temperature and the Moving flag.
+_STATE_REGISTERS = (
+    "present_position",
+    "present_load",
+    "present_voltage",
+    "present_temperature",
+    "moving",
+)
+
+
+class HandSensor(Protocol):
+    """Senses the hand position (metres, robot base frame) given the measured joint angles."""
+
+    def hand_position(self, joints: np.ndarray) -> np.ndarray: ...
+
+
+class KinematicHandSensor:
+    """Hand position by forward kinematics of the measured joints (real hardware)."""
+
+    def __init__(self, robot: RobotConfig) -> None:
+        chain = Kinematics.from_robot(robot).chain_joint_names
+        names = [j.urdf_joint for j in robot.joints]
+        self._columns = [names.index(name) for name in chain]
+        self._kinematics = Kinematics.from_robot(robot, chain)
+
+    def hand_position(self, joints: np.ndarray) -> np.ndarray:
+        """Forward kinematics of the joints (radians, robot config order) that move the hand."""
+        return np.asarray(self._kinematics.forward(joints[self._columns]), dtype=float)
+
+
+class MoveTimeoutError(BusTimeoutError):
+    """The servos did not stop within the move's timeout; the arm holds where it is."""
+
+
+@dataclass(frozen=True)
+class MoveResult:
+    """Outcome of :meth:`Arm.move`: the measured hand ``position`` (metres, base frame), the
+    measured ``joints`` (radians), which joints of the target were ``saturated`` at a limit, and
+    how many ``waypoints`` the move took."""
+
+    position: np.ndarray
+    joints: np.ndarray
+    saturated: np.ndarray
+    waypoints: int
+
+
+class Arm:
+    """A robot arm on a Dynamixel bus; see the module docstring for units and frames.
+
+    ``wait(seconds)`` lets time pass between polls: ``time.sleep`` on hardware, the virtual bus'
+    clock on the simulator. ``moving_speed`` is the Moving Speed register used for moves.
+    """
+
+    def __init__(
+        self,
+        robot: RobotConfig,
+        bus: Bus,
+        calibration: Calibration,
+        policy: SafetyPolicy,
+        sensor: HandSensor,
+        *,
+        wait: Callable[[float], None] = time.sleep,
+        moving_speed: int | None = None,
+        poll_interval: float = 0.005,
+    ) -> None:
+        calibration.check_fits(robot)
+        self.robot = robot
+        self.bus = bus
+        self.calibration = calibration
+        self.policy = policy
+        self.sensor = sensor
+        self._wait = wait
+        self._poll_interval = poll_interval
+        self._moving_speed = robot.safety.moving_speed if moving_speed is None else moving_speed
+        self.joint_names = [j.name for j in robot.joints]
+        self._servos: list[MXServo] = [driver_for(j.model)(bus, j.servo_id) for j in robot.joints]
+        self._joint_calibrations = [calibration.joint(j.name) for j in robot.joints]
+        self._torque_on = False
+
+    # -- life cycle --------------------------------------------------------------------------
+
+    def connect(self) -> None:
+        """Check every servo's model, set speed and torque limits; torque stays off."""
+        for servo in self._servos:
+            servo.connect()
+        table = self._servos[0].table
+        ids = [s.servo_id for s in self._servos]
+        self.bus.sync_write(table, "moving_speed", dict.fromkeys(ids, self._moving_speed))
+        self.bus.sync_write(
+            table, "torque_limit", dict.fromkeys(ids, self.robot.safety.torque_limit)
+        )
+
+    def close(self) -> None:
+        """Turn the torque off on every servo that still answers (the joints go limp)."""
+        for servo in self._servos:
+            try:
+                servo.torque_off()
+            except ServoError as error:
+                _log.warning("servo %d: %s", servo.servo_id, error)
+            except BusTimeoutError as error:
+                _log.warning("servo %d did not answer torque off: %s", servo.servo_id, error)
+        self._torque_on = False
+
+    def __enter__(self) -> Arm:
+        self.connect()
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
+
+    # -- torque ------------------------------------------------------------------------------
+
+    def torque_on(self) -> None:
+        """Hold the present position, then enable torque on every servo."""
+        self._hold_present()
+        table = self._servos[0].table
+        self.bus.sync_write(table, "torque_enable", {s.servo_id: 1 for s in self._servos})
+        self._torque_on = True
+
+    def torque_off(self) -> None:
+        """Disable torque on every servo (the joints go limp)."""
+        table = self._servos[0].table
+        self.bus.sync_write(table, "torque_enable", {s.servo_id: 0 for s in self._servos})
+        self._torque_on = False
+
+    # -- sensing -----------------------------------------------------------------------------
+
+    def _read_state(self) -> tuple[np.ndarray, list[ServoReading], bool]:
+        """Joint angles (radians), watchdog readings, and whether any servo is moving."""
+        values = self.bus.bulk_read(
+            {s.servo_id: (s.table, _STATE_REGISTERS) for s in self._servos}
+        )
+        joints = np.empty(len(self._servos))
+        readings = []
+        moving = False
+        torque_limit = max(self.robot.safety.torque_limit, 1) / 1023.0 * 100.0
+        for index, (servo, calibration) in enumerate(
+            zip(self._servos, self._joint_calibrations, strict=True)
+        ):
+            v = values[servo.servo_id]
+            joints[index] = calibration.to_radians(v["present_position"])
+            raw_load = v["present_load"]
+            load = (raw_load & 0x3FF) * 0.1 * (-1.0 if raw_load & 0x400 else 1.0)
+            readings.append(
+                ServoReading(
+                    load_percent=load / torque_limit * 100.0,
+                    temperature_c=float(v["present_temperature"]),
+                    voltage_v=v["present_voltage"] * 0.1,
+                )
+            )
+            moving = moving or bool(v["moving"])
+        return joints, readings, moving
+
+    def read_joints(self) -> np.ndarray:
+        """Measured joint angles in radians (robot config order)."""
+        return self._read_state()[0]
+
+    def hand_position(self) -> np.ndarray:
+        """Measured hand position in metres, robot base frame."""
+        return self.sensor.hand_position(self.read_joints())
+
+    # -- moving ------------------------------------------------------------------------------
+
+    def _send_goal(self, target: np.ndarray) -> None:
+        ticks = {
+            servo.servo_id: calibration.to_ticks(float(angle))
+            for servo, calibration, angle in zip(
+                self._servos, self._joint_calibrations, target, strict=True
+            )
+        }
+        self.bus.sync_write(self._servos[0].table, "goal_position", ticks)
+
+    def _hold_present(self) -> None:
+        self._send_goal(self.read_joints())
+
+    def _stop(self, cut_torque: bool) -> None:
+        """Hold the present position; with ``cut_torque`` also turn torque off."""
+        try:
+            self._hold_present()
+        except (ServoError, BusTimeoutError) as error:
+            _log.warning("could not hold position: %s", error)
+        if cut_torque:
+            self.close()
+
+    def _settle(self, timeout: float, watchdog: Watchdog) -> np.ndarray:
+        """Poll until no servo moves; the watchdog checks every reading. Returns the joints."""
+        waited = 0.0
+        while True:
+            joints, readings, moving = self._read_state()
+            watchdog.check(readings, waited)
+            if not moving:
+                return joints
+            if waited >= timeout:
+                raise MoveTimeoutError(
+                    f"the servos did not stop within {timeout:.1f} s of simulated or real time; "
+                    "the arm holds where it is: check for an obstruction"
+                )
+            self._wait(self._poll_interval)
+            waited += self._poll_interval
+
+    def move(
+        self,
+        target: np.ndarray,
+        *,
+        limits: Literal["reject", "saturate"] = "reject",
+        timeout: float = 5.0,
+    ) -> MoveResult:
+        """Move to ``target`` joint angles (radians) and return the measured hand position.
+
+        ``limits="reject"`` (user commands) raises :class:`~nicu_arm.safety.SafetyLimitError`
+        for a target outside the limits; ``"saturate"`` (exploration) clips it and reports the
+        clipped joints. The move is cut into waypoints of at most ``max_step`` per joint, each
+        checked for collisions before anything moves. A servo error or a watchdog trip stops the
+        arm (hold position; torque off for overload and overheating) and raises.
+        """
+        target = np.asarray(target, dtype=float)
+        if target.shape != (len(self._servos),):
+            raise ValueError(
+                f"target needs {len(self._servos)} joint angles ({', '.join(self.joint_names)}), "
+                f"got shape {target.shape}"
+            )
+        if limits == "saturate":
+            target, saturated = self.policy.saturate(target)
+        else:
+            self.policy.check_limits(target)
+            saturated = np.zeros(len(target), dtype=bool)
+        present = self.read_joints()
+        waypoints = self.policy.waypoints(present, target)
+        self.policy.check_collisions(waypoints)
+        if not self._torque_on:
+            self.torque_on()
+        try:
+            for waypoint in waypoints:
+                self._send_goal(waypoint)
+                joints = self._settle(timeout, self.policy.watchdog())
+        except WatchdogError as error:
+            self._stop(cut_torque=error.torque_cut)
+            raise
+        except (OverloadError, OverheatingError):
+            self._stop(cut_torque=True)
+            raise
+        except (ServoError, BusTimeoutError):
+            self._stop(cut_torque=False)
+            raise
+        position = self.sensor.hand_position(joints)
+        return MoveResult(position, joints, saturated, len(waypoints))
+
+    def describe(self, joints: np.ndarray) -> str:
+        """``name=12.3°`` for each joint, for messages."""
+        return ", ".join(
+            f"{n}={math.degrees(a):.1f}°" for n, a in zip(self.joint_names, joints, strict=True)
+        )

@@ -1,0 +1,181 @@
+"""Joint calibration: ticks <-> URDF joint radians, per joint, and calibration files.
+
+For each joint a calibration holds the tick at which the URDF joint is at zero (``zero_tick``),
+the direction (+1 when the URDF angle grows with ticks) and the measured range of motion
+(``min_tick``..``max_tick``). Conversions::
+
+    radians = direction * (ticks - zero_tick) * 2*pi / 4096
+    ticks   = round(zero_tick + direction * radians * 4096 / (2*pi))
+
+Nothing above this module sees a tick. Calibration files are YAML, one per robot and backend,
+written atomically; each carries the robot name and servo IDs it belongs to.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from hal.errors import ConfigError, NicuArmError
+from nicu_arm.atomic import atomic_write_text
+from nicu_arm.robot_config import RobotConfig
+
+__all__ = [
+    "TICKS_PER_REVOLUTION",
+    "Calibration",
+    "CalibrationError",
+    "JointCalibration",
+    "load_calibration",
+]
+
+TICKS_PER_REVOLUTION = 4096
+RADIANS_PER_TICK = 2.0 * math.pi / TICKS_PER_REVOLUTION
+
+
+class CalibrationError(NicuArmError):
+    """A calibration is missing, does not fit the robot, or its measurements are implausible."""
+
+
+@dataclass(frozen=True)
+class JointCalibration:
+    """Calibration of one joint: zero tick, direction and measured range (ticks)."""
+
+    name: str
+    servo_id: int
+    zero_tick: int
+    direction: int
+    min_tick: int
+    max_tick: int
+
+    def to_radians(self, ticks: float) -> float:
+        """URDF joint angle (radians) at servo position ``ticks``."""
+        return self.direction * (ticks - self.zero_tick) * RADIANS_PER_TICK
+
+    def to_ticks(self, radians: float) -> int:
+        """Servo position (ticks, rounded to the nearest) for URDF joint angle ``radians``."""
+        return round(self.zero_tick + self.direction * radians / RADIANS_PER_TICK)
+
+    @property
+    def range(self) -> tuple[float, float]:
+        """The measured range of motion as URDF joint angles [low, high] in radians."""
+        ends = sorted((self.to_radians(self.min_tick), self.to_radians(self.max_tick)))
+        return ends[0], ends[1]
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """The calibration of every servo-driven joint of one robot on one backend."""
+
+    robot: str
+    backend: str
+    joints: Mapping[str, JointCalibration]
+    created: str = ""
+
+    def joint(self, name: str) -> JointCalibration:
+        try:
+            return self.joints[name]
+        except KeyError:
+            raise CalibrationError(
+                f"the calibration of {self.robot!r} has no joint {name!r}: "
+                "run `nicu-arm calibrate` again"
+            ) from None
+
+    def to_radians(self, names: list[str], ticks: np.ndarray) -> np.ndarray:
+        """URDF joint angles (radians) of joints ``names`` at servo positions ``ticks``."""
+        pairs = zip(names, ticks, strict=True)
+        return np.array([self.joint(name).to_radians(float(t)) for name, t in pairs])
+
+    def check_fits(self, robot: RobotConfig) -> None:
+        """Raise :class:`CalibrationError` unless this calibration belongs to ``robot``."""
+        if self.robot != robot.name:
+            raise CalibrationError(
+                f"calibration is for robot {self.robot!r}, not {robot.name!r}: "
+                f"pass the right --calibration or run `nicu-arm calibrate --robot {robot.name}`"
+            )
+        for joint in robot.joints:
+            measured = self.joints.get(joint.name)
+            if measured is None or measured.servo_id != joint.servo_id:
+                found = "missing" if measured is None else f"servo ID {measured.servo_id}"
+                raise CalibrationError(
+                    f"calibration of {robot.name!r} does not match the robot config at joint "
+                    f"{joint.name!r} (config: servo ID {joint.servo_id}, calibration: {found}): "
+                    f"run `nicu-arm calibrate --robot {robot.name}` again"
+                )
+
+    def to_document(self) -> dict[str, Any]:
+        return {
+            "robot": self.robot,
+            "backend": self.backend,
+            "created": self.created,
+            "joints": {
+                name: {
+                    "servo_id": j.servo_id,
+                    "zero_tick": j.zero_tick,
+                    "direction": j.direction,
+                    "min_tick": j.min_tick,
+                    "max_tick": j.max_tick,
+                }
+                for name, j in self.joints.items()
+            },
+        }
+
+    def save(self, path: str | Path) -> None:
+        """Write the calibration to ``path`` atomically (YAML)."""
+        header = "# nicu-arm joint calibration: ticks at URDF zero, direction, measured range\n"
+        atomic_write_text(path, header + yaml.safe_dump(self.to_document(), sort_keys=False))
+
+    @staticmethod
+    def now() -> str:
+        return datetime.now(UTC).isoformat(timespec="seconds")
+
+
+_JOINT_FIELDS = ("servo_id", "zero_tick", "direction", "min_tick", "max_tick")
+
+
+def load_calibration(path: str | Path) -> Calibration:
+    """Read a calibration file; a missing file or bad field is a clear error."""
+    text = str(path)
+    try:
+        document = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise CalibrationError(
+            f"no calibration at {text}: run `nicu-arm calibrate` first "
+            "(or pass --calibration FILE)"
+        ) from None
+    except OSError as error:
+        raise ConfigError(text, "(file)", f"cannot read: {error.strerror}") from error
+    except yaml.YAMLError as error:
+        raise ConfigError(text, "(file)", f"not valid YAML: {error}") from error
+    if not isinstance(document, dict):
+        raise ConfigError(text, "(top level)", "expected a mapping")
+    for key in ("robot", "backend", "joints"):
+        if key not in document:
+            raise ConfigError(text, key, "missing")
+    joints: dict[str, JointCalibration] = {}
+    if not isinstance(document["joints"], dict):
+        raise ConfigError(text, "joints", "expected a mapping of joint name to calibration")
+    for name, raw in document["joints"].items():
+        if not isinstance(raw, dict):
+            raise ConfigError(text, f"joints.{name}", "expected a mapping")
+        for key in _JOINT_FIELDS:
+            value = raw.get(key)
+            if not isinstance(value, int) or isinstance(value, bool):
+                raise ConfigError(
+                    text, f"joints.{name}.{key}", f"expected an integer, got {value!r}"
+                )
+        if raw["direction"] not in (1, -1):
+            raise ConfigError(text, f"joints.{name}.direction", "expected 1 or -1")
+        joints[name] = JointCalibration(name=name, **{k: raw[k] for k in _JOINT_FIELDS})
+    return Calibration(
+        robot=str(document["robot"]),
+        backend=str(document["backend"]),
+        joints=joints,
+        created=str(document.get("created", "")),
+    )

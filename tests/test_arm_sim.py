@@ -1,0 +1,104 @@
+"""The Arm on the simulator: calibration finds the hidden offsets, moves obey the safety layer."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from nicu_arm.arm import KinematicHandSensor
+from nicu_arm.backends import Session, open_session
+from nicu_arm.robot_config import RobotConfig, load_robot
+from nicu_arm.safety import CollisionError, SafetyLimitError
+
+TICK = 2 * math.pi / 4096
+
+
+@pytest.fixture
+def nicu() -> RobotConfig:
+    return load_robot("nicu")
+
+
+@pytest.fixture
+def session(
+    nicu: RobotConfig, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> Iterator[Session]:
+    monkeypatch.setenv("NICU_ARM_HOME", str(tmp_path))
+    with open_session(nicu, "sim") as opened:
+        yield opened
+
+
+def home(robot: RobotConfig) -> np.ndarray:
+    return np.array([robot.home[j.name] for j in robot.joints])
+
+
+def test_first_sim_session_calibrates_and_recovers_the_hidden_offsets(
+    session: Session, nicu: RobotConfig, tmp_path: Path
+) -> None:
+    assert session.calibration_file == tmp_path / "calibration" / "nicu-sim.yaml"
+    assert session.calibration_file.is_file()
+    for joint in nicu.joints:
+        assert session.calibration.joint(joint.name).zero_tick == joint.sim_mounting_offset
+    world = session.hardware.pybullet_world()
+    rng = np.random.default_rng(3)
+    limits = session.arm.policy.limits
+    for _ in range(3):
+        target = rng.uniform(limits[:, 0], limits[:, 1])
+        try:
+            session.arm.move(target)
+        except CollisionError:
+            continue
+        for joint, angle in zip(nicu.joints, target, strict=True):
+            assert abs(world.joint_angle(joint.urdf_joint) - angle) <= TICK, joint.name
+
+
+def test_move_reports_the_hand_and_matches_kinematics(session: Session, nicu: RobotConfig) -> None:
+    result = session.arm.move(home(nicu))
+    sensed = KinematicHandSensor(nicu).hand_position(result.joints)
+    assert np.linalg.norm(result.position - sensed) < 1e-3
+    assert np.linalg.norm(session.arm.hand_position() - result.position) < 1e-3
+    assert result.waypoints >= 2  # hanging to home is larger than one max step
+    assert not result.saturated.any()
+
+
+def test_out_of_range_user_target_is_rejected_and_nothing_moves(
+    session: Session, nicu: RobotConfig
+) -> None:
+    session.arm.move(home(nicu))
+    before = session.arm.read_joints()
+    target = home(nicu)
+    target[0] = math.radians(80)
+    with pytest.raises(SafetyLimitError, match=r"arm_yaw 80\.0 deg outside"):
+        session.arm.move(target)
+    assert np.allclose(session.arm.read_joints(), before, atol=2 * TICK)
+
+
+def test_exploration_target_is_saturated_with_a_flag(session: Session, nicu: RobotConfig) -> None:
+    target = home(nicu)
+    target[3] = math.radians(-200)
+    result = session.arm.move(target, limits="saturate")
+    assert result.saturated.tolist() == [False, False, False, True, False, False]
+    assert result.joints[3] == pytest.approx(session.arm.policy.limits[3, 0], abs=2 * TICK)
+
+
+def test_collision_check_rejects_the_arm_inside_the_chest(session: Session) -> None:
+    # inside the limits the arm keeps clear of the body (tests/test_urdf_models.py), so the
+    # checker is asked directly: shoulder roll inward swings the upper arm into the chest
+    policy = session.arm.policy
+    policy.check_collisions([np.array([0.0, -0.6, -0.8, -0.8, 0.0, 0.0])])
+    with pytest.raises(CollisionError, match="base_link/r_upper_arm"):
+        policy.check_collisions([np.array([0.0, 0.0, 0.5, 0.0, 0.0, 0.0])])
+
+
+def test_session_leaves_the_arm_limp(
+    nicu: RobotConfig, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("NICU_ARM_HOME", str(tmp_path))
+    with open_session(nicu, "sim") as opened:
+        opened.arm.move(home(nicu))
+        servos = opened.hardware.bus.servos
+        assert all(s.register_value("torque_enable") == 1 for s in servos)
+    assert all(s.register_value("torque_enable") == 0 for s in servos)

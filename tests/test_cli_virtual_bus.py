@@ -1,0 +1,59 @@
+"""`nicu-arm virtual-bus` serves the simulated arm on a pty the real SDK opens like a device."""
+
+from __future__ import annotations
+
+import os
+import signal
+import stat
+import subprocess
+import sys
+from collections.abc import Iterator
+
+import pytest
+
+from hal.bus import Bus
+from hal.control_table import control_table
+from nicu_arm.robot_config import load_robot
+
+
+@pytest.fixture
+def served_nicu() -> Iterator[tuple[subprocess.Popen[str], str]]:
+    process = subprocess.Popen(
+        [sys.executable, "-m", "nicu_arm", "virtual-bus", "--robot", "nicu"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    assert process.stdout is not None
+    path = process.stdout.readline().strip()
+    try:
+        yield process, path
+    finally:
+        if process.poll() is None:
+            process.kill()
+        process.wait(timeout=10)
+
+
+def test_device_path_first_then_serves_until_sigterm(
+    served_nicu: tuple[subprocess.Popen[str], str],
+) -> None:
+    process, path = served_nicu
+    assert path.startswith("/dev/"), path
+    assert stat.S_IMODE(os.stat(path).st_mode) == 0o600
+    robot = load_robot("nicu")
+    with Bus.open(path, robot.bus.baudrate) as bus:
+        for joint in robot.joints:
+            assert bus.ping(joint.servo_id) == control_table(joint.model).model_number
+        table = control_table("MX-64")
+        bus.write(11, table, "torque_enable", 1)
+        assert bus.read(11, table, "torque_enable") == 1
+        # the limp arm hangs near URDF zero, where the servo reads its mounting offset
+        hanging = bus.read(12, table, "present_position")
+        assert abs(hanging - robot.joint("shoulder_pitch").sim_mounting_offset) < 40
+    process.send_signal(signal.SIGTERM)
+    assert process.wait(timeout=20) == 0
+
+
+def test_sigint_stops_cleanly(served_nicu: tuple[subprocess.Popen[str], str]) -> None:
+    process, path = served_nicu
+    assert os.path.exists(path)
+    process.send_signal(signal.SIGINT)
+    assert process.wait(timeout=20) == 0
