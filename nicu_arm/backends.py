@@ -20,7 +20,7 @@ import numpy as np
 from hal.bus import Bus
 from hal.ports import open_port
 from nicu_arm.arm import Arm, KinematicHandSensor
-from nicu_arm.calibrate import calibrate
+from nicu_arm.calibrate import calibrate, write_firmware_limits
 from nicu_arm.calibration import Calibration, CalibrationError, load_calibration
 from nicu_arm.collision import CollisionChecker
 from nicu_arm.paths import calibration_path
@@ -78,6 +78,8 @@ def _calibration_for(
         calibration = sim_calibration(robot, hardware, bus)
         calibration.save(path)
     calibration.check_fits(robot)
+    if hardware is not None:  # fresh virtual servos: set the limits a configured arm would have
+        write_firmware_limits(robot, bus, calibration)
     if calibration.backend != backend:
         raise CalibrationError(
             f"{path} was measured on the {calibration.backend!r} backend, not {backend!r}: "

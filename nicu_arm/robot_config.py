@@ -94,6 +94,7 @@ class RobotConfig:
     home: dict[str, float]
     eeprom: dict[str, int]
     safety: SafetyConfig
+    zero_pose: str = "every joint at URDF zero"
     extra: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -239,7 +240,7 @@ def load_robot(name_or_path: str | Path) -> RobotConfig:
     if not urdf_path.is_file():
         raise ConfigError(text, "urdf", f"no URDF {urdf_name!r} beside the config or in {URDF_DIR}")
     known = {"name", "description", "urdf", "base_link", "hand_link", "bus", "joints", "home_deg",
-             "eeprom", "safety"}
+             "eeprom", "safety", "zero_pose"}
     return RobotConfig(
         name=_get(document, "name", (str,), text, ""),
         description=str(document.get("description", "")),
@@ -252,5 +253,6 @@ def load_robot(name_or_path: str | Path) -> RobotConfig:
         home=home,
         eeprom=eeprom,
         safety=_parse_safety(_get(document, "safety", (dict,), text, ""), text),
+        zero_pose=str(document.get("zero_pose", "every joint at URDF zero")),
         extra={k: v for k, v in document.items() if k not in known},
     )

@@ -27,6 +27,8 @@ joints:
   - {name: wrist_roll,     servo_id: 15, model: MX-28, urdf_joint: r_wrist_roll,     direction: 1,  sim_mounting_offset: 2075, limits_deg: [-90, 90],  learn: false}
   - {name: gripper,        servo_id: 16, model: MX-28, urdf_joint: r_gripper,        direction: 1,  sim_mounting_offset: 2048, limits_deg: [0, 40],    learn: false}
 home_deg: {arm_yaw: 0, shoulder_pitch: -40, shoulder_roll: -45, elbow: -45, wrist_roll: 0, gripper: 0}
+# What the person calibrating sees when every URDF joint is at zero.
+zero_pose: "arm hanging straight down beside the body, elbow straight, palm facing the thigh, gripper closed"
 # EEPROM settings written by `nicu-arm configure` (register units).
 eeprom:
   max_torque: 1023

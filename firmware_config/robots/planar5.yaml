@@ -20,6 +20,8 @@ joints:
   - {name: joint_4, servo_id: 4, model: MX-64, urdf_joint: joint_4, direction: 1, sim_mounting_offset: 2048, limits_deg: [-90, 90], learn: true}
   - {name: joint_5, servo_id: 5, model: MX-64, urdf_joint: joint_5, direction: 1, sim_mounting_offset: 2048, limits_deg: [-90, 90], learn: true}
 home_deg: {joint_1: -40, joint_2: 20, joint_3: 20, joint_4: 20, joint_5: 20}
+# What the person calibrating sees when every URDF joint is at zero.
+zero_pose: "all five links in one straight line along the base x axis"
 # EEPROM settings written by `nicu-arm configure` (register units).
 eeprom:
   max_torque: 1023

@@ -21,6 +21,8 @@ joints:
   - {name: wrist_pitch,    servo_id: 5, model: MX-28, urdf_joint: r_wrist_pitch,    direction: 1, sim_mounting_offset: 2048, limits_deg: [-60, 60],     learn: false}
   - {name: wrist_roll,     servo_id: 6, model: MX-28, urdf_joint: r_wrist_roll,     direction: 1, sim_mounting_offset: 2048, limits_deg: [-90, 90],     learn: false}
 home_deg: {shoulder_pitch: -45, shoulder_roll: -45, shoulder_yaw: -7.5, elbow: -45, wrist_pitch: 0, wrist_roll: 0}
+# What the person calibrating sees when every URDF joint is at zero.
+zero_pose: "arm hanging straight down beside the torso, elbow and wrist straight, palm facing the thigh"
 # EEPROM settings written by `nicu-arm configure` (register units).
 eeprom:
   max_torque: 1023

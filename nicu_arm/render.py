@@ -1,0 +1,39 @@
+"""Pictures of a robot in a pose, rendered headless with PyBullet (no display needed).
+
+Used for ``--render FILE.png``: the zero pose before calibration, the reached pose after a reach.
+Angles are URDF joint angles in radians by URDF joint name; points are metres in the base frame.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+from hal.virtual.physics import PyBulletWorld
+from nicu_arm.robot_config import RobotConfig
+
+__all__ = ["render_pose"]
+
+_MARKER_HALF_SIZE = 0.008  # m: a 16 mm cube marks a target point
+
+
+def render_pose(
+    robot: RobotConfig,
+    angles: Mapping[str, float],
+    path: str | Path,
+    *,
+    markers: Sequence[Sequence[float]] = (),
+    width: int = 800,
+    height: int = 600,
+) -> Path:
+    """Render ``robot`` with its joints at ``angles`` (and small cubes at ``markers``) to a PNG.
+
+    The camera looks at the robot's chest from its front right, 0.8 m away.
+    """
+    with PyBulletWorld(robot.urdf_path) as world:
+        world.set_joint_angles(angles)
+        for point in markers:
+            world.add_obstacle(point, [_MARKER_HALF_SIZE] * 3)
+        return world.render(
+            path, width, height, target=(0.0, -0.08, 0.0), distance=0.8, yaw=50.0, pitch=-15.0
+        )

@@ -1,0 +1,76 @@
+"""`nicu-arm calibrate` and `nicu-arm configure` from the command line."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from hal.bus import Bus
+from hal.control_table import control_table
+from hal.ports import open_port
+from hal.virtual import VirtualBus
+from nicu_arm.calibration import load_calibration
+from nicu_arm.cli import main, port_option
+from nicu_arm.robot_config import load_robot
+from nicu_arm.virtual_hardware import build_kinematic_bus
+
+
+@pytest.fixture(autouse=True)
+def data_home(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    monkeypatch.setenv("NICU_ARM_HOME", str(tmp_path))
+    return tmp_path
+
+
+def test_sim_calibration_runs_unattended_and_finds_the_offsets(
+    data_home: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    picture = data_home / "zero.png"
+    assert main(["calibrate", "--robot", "nicu", "--backend", "sim", "--render", str(picture)]) == 0
+    out = capsys.readouterr().out
+    assert "saved" in out and "Angle Limits" in out
+    assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    calibration = load_calibration(data_home / "calibration" / "nicu-sim.yaml")
+    for joint in load_robot("nicu").joints:
+        measured = calibration.joint(joint.name)
+        assert measured.zero_tick == joint.sim_mounting_offset
+        low, high = measured.range
+        assert low <= joint.limits[0] and high >= joint.limits[1]
+
+
+def test_serial_calibration_needs_a_terminal(capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(["calibrate", "--backend", "serial", "--port", "/dev/null"])
+    assert code == 1
+    assert "needs a person at a terminal" in capsys.readouterr().err
+
+
+def test_configure_writes_and_verifies(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["configure", "--robot", "nicu", "--port", "sim:nicu"]) == 0
+    out = capsys.readouterr().out
+    assert out.count("verified") == 6
+    assert "'temperature_limit': 75" in out
+
+
+def prepared_bus(register: str, servo_id: int = 13) -> VirtualBus:
+    """The NICU's virtual bus with ``register`` set to 1 on one servo, through the real SDK."""
+    robot = load_robot("nicu")
+    virtual = build_kinematic_bus(robot)
+    client = Bus(open_port(virtual, robot.bus.baudrate), robot.bus.baudrate)
+    client.write(servo_id, control_table("MX-64"), register, 1)
+    return virtual
+
+
+@pytest.mark.parametrize(
+    ("register", "message"),
+    [("torque_enable", "has torque on"), ("lock", "EEPROM locked")],
+)
+def test_configure_refuses_and_says_why(
+    register: str, message: str, monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    virtual = prepared_bus(register)
+    monkeypatch.setattr(port_option, "build_kinematic_bus", lambda robot: virtual)
+    assert main(["configure", "--robot", "nicu", "--port", "sim:nicu"]) == 1
+    error = capsys.readouterr().err
+    assert "servo 13 (shoulder_roll)" in error and message in error
+    assert virtual.servo(13).register_value("temperature_limit") == 80  # factory value kept
