@@ -36,10 +36,33 @@ Other instruction bits
 
 Conditions (bits 0x01 input voltage, 0x04 overheating, 0x20 overload) are set in every status
 packet while active: Present Voltage outside [Min, Max Voltage Limit], Present Temperature above
-Temperature Limit, and the overload flag (:meth:`VirtualServo.set_overload`). Whenever an error
-byte (conditions plus instruction bits) meets the Shutdown mask, Torque Limit is set to 0 and the
-joint gets a zero-torque drive; writing a non-zero Torque Limit re-enables, but only sticks once
-the masked condition has cleared.
+Temperature Limit, and the overload latch. Whenever an error byte (conditions plus instruction
+bits) meets the Shutdown mask, Torque Limit is set to 0 and the joint gets a zero-torque drive;
+writing a non-zero Torque Limit re-enables, but only sticks once the masked condition has cleared.
+Conditions are checked when a packet is handled, by the setters, and at a clock step that changes
+one of them.
+
+Firmware dynamics (:meth:`VirtualServo.advance`, called by the bus at every clock step)
+    Overload: the servo is stalled while the motor drives (Torque Enable 1, Torque Limit > 0),
+    the shaft has not reached its goal (``ShaftState.moving``) and the applied torque is at least
+    :data:`OVERLOAD_TORQUE_FRACTION` of the torque cap (Torque Limit / 1023 x stall torque). A
+    stall lasting ``overload_time`` seconds (default :data:`DEFAULT_OVERLOAD_TIME_S`) sets the
+    overload latch. ROBOTIS documents no figure for Protocol 1.0 MX firmware (the manual says
+    only "the current load cannot be controlled with the set maximum torque"; ROBOTIS support
+    describes the X series' overload as a high current for "a few seconds"), so 1 s is our
+    choice. The latch holds (the Overload bit stays in every status packet) until a non-zero
+    Torque Limit is written, :meth:`VirtualServo.set_overload` clears it, or a power cycle. It
+    does not clear when the load drops: with the default Shutdown mask the torque cut itself
+    drops the load at once, and a client must still see why its servo went limp. Re-enabled
+    against the same obstacle, the servo trips again after another ``overload_time``.
+    Heat: Present Temperature follows :class:`~hal.virtual.thermal.ThermalModel` (first order,
+    load fraction = applied torque / stall torque, counted only while the motor drives);
+    :meth:`VirtualServo.set_temperature` moves the temperature and the model goes on from there.
+    The state is sampled at the end of each clock step and held over the step; the bus steps at
+    every packet and every wait, so the resolution is the client's traffic.
+
+Power: :meth:`VirtualServo.power_off` (an unplugged cable) leaves the servo deaf and mute, its
+motor limp; it keeps cooling. :meth:`VirtualServo.power_cycle` powers it on again.
 
 Power-on (construction, :meth:`VirtualServo.power_cycle`): RAM from the YAML initial values,
 Torque Limit = Max Torque, Present values from the joint, Goal Position = Present Position,
@@ -62,7 +85,7 @@ from hal.errors import (
     RangeError,
     ServoChecksumError,
 )
-from hal.virtual.joint_model import DriveCommand, JointModel
+from hal.virtual.joint_model import DriveCommand, JointModel, ShaftState
 from hal.virtual.protocol1 import (
     ACTION,
     BROADCAST_ID,
@@ -78,9 +101,12 @@ from hal.virtual.protocol1 import (
     bulk_read_entries,
     encode_status,
 )
+from hal.virtual.thermal import ThermalModel
 
 __all__ = [
     "BAUD_TOLERANCE",
+    "DEFAULT_OVERLOAD_TIME_S",
+    "OVERLOAD_TORQUE_FRACTION",
     "VirtualServo",
     "baud_matches",
     "baudrate_from_register",
@@ -92,10 +118,15 @@ _log = logging.getLogger(__name__)
 BAUD_TOLERANCE = 0.03
 """Relative baud-rate mismatch (3 %) up to which a UART still reads the bytes."""
 
+OVERLOAD_TORQUE_FRACTION = 0.95
+"""Fraction of the torque cap (Torque Limit x stall torque) at which a blocked shaft stalls."""
+
+DEFAULT_OVERLOAD_TIME_S = 1.0
+"""Seconds (simulated) a stall must last before the Overload bit is raised."""
+
 _SPECIAL_BAUDS = {250: 2_250_000, 251: 2_500_000, 252: 3_000_000}
 _STATIC_POSITION = 2048  # shaft position (ticks) of a servo without a joint model
 _DEFAULT_VOLTAGE = 120  # 0.1 V
-_DEFAULT_TEMPERATURE = 30  # degC
 _FULL_SCALE = 1023  # Torque Limit / Max Torque full scale
 _LOAD_PER_STALL = 1000  # Present Load units (0.1 %) at stall torque
 _DIRECTION_BIT = 0x400  # bit 10 of Present Speed / Load: set = clockwise
@@ -133,7 +164,8 @@ class VirtualServo:
     ``model`` names a packaged control table ("MX-64", "MX-28"); ``servo_id`` and ``baudrate``
     (bps, mapped to the nearest Baud Rate register value) override the factory EEPROM values,
     and ``overrides`` sets any register by name (EEPROM ones persist across power cycles, RAM ones
-    are applied at every power-on).
+    are applied at every power-on). ``thermal`` is the motor's heat model (its ambient is also the
+    power-on temperature); ``overload_time`` the seconds a stall lasts before Overload.
     """
 
     def __init__(
@@ -143,8 +175,14 @@ class VirtualServo:
         baudrate: int | None = None,
         joint: JointModel | None = None,
         overrides: dict[str, int] | None = None,
+        thermal: ThermalModel | None = None,
+        overload_time: float = DEFAULT_OVERLOAD_TIME_S,
     ) -> None:
+        if overload_time < 0:
+            raise ValueError(f"overload_time must be >= 0 s, got {overload_time}")
         self.table: ControlTable = control_table(model)
+        self.thermal = thermal or ThermalModel()
+        self.overload_time = overload_time
         self._joint = joint
         self._memory = bytearray(self.table.size)
         self._covered = bytearray(self.table.size)
@@ -158,8 +196,10 @@ class VirtualServo:
             self._check_fits(self.table[name], value)
         self._ram_overrides = {n: v for n, v in settings.items() if self.table[n].area == "ram"}
         self._voltage = _DEFAULT_VOLTAGE
-        self._temperature = _DEFAULT_TEMPERATURE
+        self._temperature = self.thermal.ambient_c  # degC, unrounded
         self._overload = False
+        self._stall_time = 0.0  # s the shaft has been stalled so far
+        self._powered = True
         self._registered: tuple[int, bytes] | None = None
         self._now = 0.0
         self._load_eeprom_defaults()
@@ -194,6 +234,21 @@ class VirtualServo:
         """A copy of the control-table memory image."""
         return bytes(self._memory)
 
+    @property
+    def powered(self) -> bool:
+        """Whether the servo has power (False after :meth:`power_off`)."""
+        return self._powered
+
+    @property
+    def supply_voltage(self) -> float:
+        """The supply voltage (V) the servo measures, as Present Voltage reports it."""
+        return self._voltage / 10
+
+    @property
+    def temperature(self) -> float:
+        """The motor's temperature (degC, unrounded; Present Temperature is it rounded)."""
+        return self._temperature
+
     def register_value(self, name: str) -> int:
         """The value of register ``name`` now (Present values refreshed from the joint)."""
         self._refresh_present()
@@ -208,14 +263,18 @@ class VirtualServo:
         self._apply_shutdown(self.condition_bits())
 
     def set_temperature(self, celsius: float) -> None:
-        """Set the internal temperature (degC); above Temperature Limit: Overheating bit."""
-        self._temperature = max(0, min(255, round(celsius)))
-        self._set("present_temperature", self._temperature)
+        """Set the internal temperature (degC); above Temperature Limit: Overheating bit.
+
+        The thermal model goes on from this temperature (a hot servo cools toward ambient).
+        """
+        self._temperature = float(celsius)
+        self._set("present_temperature", self._temperature_register())
         self._apply_shutdown(self.condition_bits())
 
     def set_overload(self, overloaded: bool) -> None:
-        """Set or clear the overload condition (Overload bit)."""
+        """Set or clear the overload latch (Overload bit), as if the firmware had detected it."""
         self._overload = overloaded
+        self._stall_time = 0.0
         self._apply_shutdown(self.condition_bits())
 
     def condition_bits(self) -> int:
@@ -223,22 +282,69 @@ class VirtualServo:
         bits = 0
         if not self._get("min_voltage_limit") <= self._voltage <= self._get("max_voltage_limit"):
             bits |= InputVoltageError.bit
-        if self._temperature > self._get("temperature_limit"):
+        if self._temperature_register() > self._get("temperature_limit"):
             bits |= OverheatingError.bit
         if self._overload:
             bits |= OverloadError.bit
         return bits
 
+    # -- simulated time ----------------------------------------------------------------------
+
+    def advance(self, seconds: float) -> None:
+        """Let ``seconds`` of simulated time pass: overload detection and heating.
+
+        The bus calls this at every clock step, after its World has moved; the shaft state at the
+        end of the step stands for the whole step. The Shutdown mask is applied when a condition
+        changes here (the others change in :meth:`handle` and the setters, which apply it).
+        """
+        if seconds <= 0:
+            return
+        torque_limit = self._get("torque_limit")
+        driving = self._powered and torque_limit > 0 and self._get("torque_enable") == 1
+        state = self._joint.state() if driving and self._joint is not None else None
+        stall_torque = self.table.physical.stall_torque_nm
+        load = abs(state.torque) / stall_torque if state is not None else 0.0
+        before = self._temperature_register()
+        self._temperature = self.thermal.step(self._temperature, load, seconds)
+        changed = self._temperature_register() != before
+        if changed:
+            self._set("present_temperature", self._temperature_register())
+        if state is not None and self._stalled(state, torque_limit / _FULL_SCALE * stall_torque):
+            self._stall_time += seconds
+            if not self._overload and self._stall_time >= self.overload_time:
+                _log.info("servo %d overloaded: stalled for %.3f s", self.servo_id,
+                          self._stall_time)
+                self._overload = changed = True
+        else:
+            self._stall_time = 0.0
+        if changed and self._powered:
+            self._apply_shutdown(self.condition_bits())
+
+    @staticmethod
+    def _stalled(state: ShaftState, cap: float) -> bool:
+        """Whether the shaft, short of its goal, gets (nearly) all the torque the cap allows."""
+        return state.moving and abs(state.torque) >= OVERLOAD_TORQUE_FRACTION * cap
+
     # -- power -------------------------------------------------------------------------------
+
+    def power_off(self) -> None:
+        """Cut the power (an unplugged cable): the servo neither executes nor answers anything,
+        its motor goes limp, and RAM is lost until :meth:`power_cycle` powers it on again."""
+        self._powered = False
+        self._set("torque_enable", 0)
+        self._send_drive()
 
     def power_cycle(self) -> None:
         """Switch the servo off and on: RAM back to power-on values, EEPROM kept."""
+        self._powered = True
+        self._overload = False
+        self._stall_time = 0.0
         for register in self.table.registers:
             if register.area == "ram":
                 self._set(register.name, register.initial or 0)
         self._set("torque_limit", self._get("max_torque"))
         self._set("present_voltage", self._voltage)
-        self._set("present_temperature", self._temperature)
+        self._set("present_temperature", self._temperature_register())
         self._set("present_position", _STATIC_POSITION)
         self._refresh_present()
         self._set("goal_position", self._get("present_position"))
@@ -260,8 +366,10 @@ class VirtualServo:
         """Execute an instruction packet received at simulated time ``now`` (s).
 
         Returns the status packet's bytes, or None when the servo stays silent (another ID,
-        broadcast, Status Return Level). Never raises for any packet content.
+        broadcast, Status Return Level, no power). Never raises for any packet content.
         """
+        if not self._powered:
+            return None
         checksum_ok = packet.checksum_ok if isinstance(packet, ParsedPacket) else True
         instruction = packet.packet if isinstance(packet, ParsedPacket) else packet
         own_id = self.servo_id
@@ -367,6 +475,9 @@ class VirtualServo:
             return bits
         self._memory[address : address + len(data)] = data
         names = {register.name for register in self._registers_in(address, len(data)) or ()}
+        if "torque_limit" in names and self._get("torque_limit"):
+            self._overload = False  # re-enabling clears the overload latch and re-arms it
+            self._stall_time = 0.0
         if names & _DRIVE_REGISTERS:
             self._send_drive()
         _log.debug("servo %d wrote %s", self.servo_id, sorted(names))
@@ -465,6 +576,10 @@ class VirtualServo:
             raise ValueError(
                 f"{register.name} holds {register.size} byte(s); {value} does not fit"
             ) from None
+
+    def _temperature_register(self) -> int:
+        """Present Temperature (degC, 0..255) of the modelled temperature."""
+        return max(0, min(255, round(self._temperature)))
 
     def _get(self, name: str) -> int:
         register = self.table[name]

@@ -1,0 +1,252 @@
+"""Servo firmware dynamics on the simulated clock: overload of a blocked joint, heat, voltage.
+
+Seen through the real dynamixel_sdk (Protocol 1.0) over hal.ports.VirtualPortHandler.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+from dynamixel_sdk import COMM_SUCCESS, PacketHandler
+
+from hal.control_table import control_table
+from hal.ports import VirtualPortHandler
+from hal.virtual import KinematicJoint, KinematicWorld, VirtualBus, VirtualServo
+from hal.virtual.joint_model import DriveCommand, ShaftState
+from hal.virtual.thermal import ThermalModel
+
+BAUD = 1_000_000
+TORQUE_ENABLE, GOAL_POSITION, TORQUE_LIMIT, PRESENT_LOAD = 24, 30, 34, 40
+PRESENT_VOLTAGE, PRESENT_TEMPERATURE = 42, 43
+VOLTAGE, OVERHEAT, OVERLOAD = 0x01, 0x04, 0x20
+CW = 0x400  # direction bit of Present Load
+
+ph = PacketHandler(1.0)
+
+
+class PushingJoint:
+    """A JointModel whose motor always applies its whole torque cap, clockwise.
+
+    ``reaches_goal`` False: blocked by an obstacle, the shaft never arrives (``moving`` while
+    driven). True: it arrived but holds a load as heavy as the cap (no overload, only heat).
+    """
+
+    def __init__(self, reaches_goal: bool = False) -> None:
+        self.reaches_goal = reaches_goal
+        self.drive: DriveCommand | None = None
+
+    def command(self, drive: DriveCommand) -> None:
+        self.drive = drive
+
+    def state(self) -> ShaftState:
+        d = self.drive
+        driving = d is not None and d.torque_enabled and d.max_torque > 0
+        torque = -d.max_torque if d is not None and driving else 0.0
+        return ShaftState(math.pi, 0.0, torque, moving=driving and not self.reaches_goal)
+
+
+def make_port(servo: VirtualServo) -> VirtualPortHandler:
+    port = VirtualPortHandler(VirtualBus([servo]))
+    assert port.openPort() and port.setBaudRate(BAUD)
+    return port
+
+
+def pushing_servo(
+    reaches_goal: bool = False,
+    overrides: dict[str, int] | None = None,
+    overload_time: float = 1.0,
+    thermal: ThermalModel | None = None,
+) -> tuple[VirtualServo, VirtualPortHandler]:
+    """An MX-64 on a PushingJoint, torque on and heading for tick 3000."""
+    servo = VirtualServo(
+        "MX-64", servo_id=1, baudrate=BAUD, joint=PushingJoint(reaches_goal),
+        overrides=overrides, thermal=thermal, overload_time=overload_time,
+    )
+    port = make_port(servo)
+    assert ph.write2ByteTxRx(port, 1, GOAL_POSITION, 3000) == (COMM_SUCCESS, 0)
+    assert ph.write1ByteTxRx(port, 1, TORQUE_ENABLE, 1) == (COMM_SUCCESS, 0)
+    return servo, port
+
+
+# -- overload ---------------------------------------------------------------------------------
+
+
+def test_a_blocked_joint_shows_load_at_the_torque_limit_then_overloads_and_cuts_torque() -> None:
+    _, port = pushing_servo()
+    port.bus.wait(0.9)
+    assert ph.read2ByteTxRx(port, 1, PRESENT_LOAD) == (1000 | CW, COMM_SUCCESS, 0)
+    port.bus.wait(0.2)  # stalled for more than DEFAULT_OVERLOAD_TIME_S = 1.0 s
+    assert ph.read2ByteTxRx(port, 1, TORQUE_LIMIT) == (0, COMM_SUCCESS, OVERLOAD)
+    # The torque cut drops the load, but the overload stays latched in every status packet.
+    port.bus.wait(5.0)
+    assert ph.read2ByteTxRx(port, 1, PRESENT_LOAD) == (0, COMM_SUCCESS, OVERLOAD)
+    assert ph.ping(port, 1) == (310, COMM_SUCCESS, OVERLOAD)
+
+
+def test_writing_a_torque_limit_clears_the_overload_and_rearms_the_detector() -> None:
+    _, port = pushing_servo()
+    port.bus.wait(1.1)
+    assert ph.read2ByteTxRx(port, 1, TORQUE_LIMIT) == (0, COMM_SUCCESS, OVERLOAD)
+    assert ph.write2ByteTxRx(port, 1, TORQUE_LIMIT, 512) == (COMM_SUCCESS, 0)
+    port.bus.wait(0.9)  # still blocked, at the new, lower cap
+    assert ph.read2ByteTxRx(port, 1, PRESENT_LOAD) == (500 | CW, COMM_SUCCESS, 0)
+    port.bus.wait(0.2)
+    assert ph.read2ByteTxRx(port, 1, TORQUE_LIMIT) == (0, COMM_SUCCESS, OVERLOAD)
+
+
+def test_overload_outside_the_shutdown_mask_is_reported_but_keeps_the_torque() -> None:
+    _, port = pushing_servo(overrides={"shutdown": OVERHEAT})
+    port.bus.wait(1.1)
+    assert ph.read2ByteTxRx(port, 1, TORQUE_LIMIT) == (1023, COMM_SUCCESS, OVERLOAD)
+    assert ph.read2ByteTxRx(port, 1, PRESENT_LOAD) == (1000 | CW, COMM_SUCCESS, OVERLOAD)
+
+
+def test_the_hold_time_is_configurable_and_a_short_stall_is_forgiven() -> None:
+    servo, port = pushing_servo(overload_time=0.3)
+    port.bus.wait(0.2)
+    assert ph.write1ByteTxRx(port, 1, TORQUE_ENABLE, 0) == (COMM_SUCCESS, 0)  # limp: not stalled
+    assert ph.write1ByteTxRx(port, 1, TORQUE_ENABLE, 1) == (COMM_SUCCESS, 0)
+    port.bus.wait(0.2)  # 0.2 s + 0.2 s, but not in one stall
+    assert ph.ping(port, 1)[2] == 0
+    port.bus.wait(0.2)
+    assert ph.ping(port, 1)[2] == OVERLOAD
+    assert servo.register_value("torque_limit") == 0
+
+
+def test_a_loaded_joint_that_reaches_its_goal_does_not_overload() -> None:
+    _, port = pushing_servo(reaches_goal=True)
+    port.bus.wait(10.0)
+    assert ph.read2ByteTxRx(port, 1, PRESENT_LOAD) == (1000 | CW, COMM_SUCCESS, 0)
+
+
+def test_explicit_overload_injection_still_latches_until_torque_limit_is_written() -> None:
+    servo = VirtualServo("MX-64", servo_id=1, baudrate=BAUD)
+    port = make_port(servo)
+    servo.set_overload(True)
+    port.bus.wait(1.0)
+    assert ph.read2ByteTxRx(port, 1, TORQUE_LIMIT) == (0, COMM_SUCCESS, OVERLOAD)
+    assert ph.write2ByteTxRx(port, 1, TORQUE_LIMIT, 1023) == (COMM_SUCCESS, 0)
+    assert ph.read2ByteTxRx(port, 1, TORQUE_LIMIT) == (1023, COMM_SUCCESS, 0)
+
+
+def test_an_unloaded_kinematic_joint_neither_overloads_nor_heats() -> None:
+    joint = KinematicJoint(control_table("MX-64").physical, initial_angle=math.pi)
+    servo = VirtualServo("MX-64", servo_id=1, baudrate=BAUD, joint=joint)
+    port = VirtualPortHandler(VirtualBus([servo], KinematicWorld([joint])))
+    assert port.openPort() and port.setBaudRate(BAUD)
+    assert ph.write1ByteTxRx(port, 1, TORQUE_ENABLE, 1) == (COMM_SUCCESS, 0)
+    assert ph.write2ByteTxRx(port, 1, GOAL_POSITION, 4000) == (COMM_SUCCESS, 0)
+    port.bus.wait(60.0)
+    assert ph.read1ByteTxRx(port, 1, PRESENT_TEMPERATURE) == (30, COMM_SUCCESS, 0)
+
+
+# -- heat -------------------------------------------------------------------------------------
+
+
+def test_sustained_load_heats_the_servo_until_it_overheats_and_cuts_torque() -> None:
+    servo, port = pushing_servo(reaches_goal=True)
+    temperatures = []
+    for _ in range(24):  # 2 minutes, polled every 5 s
+        port.bus.wait(5.0)
+        temperature, result, error = ph.read1ByteTxRx(port, 1, PRESENT_TEMPERATURE)
+        assert (result, error) == (COMM_SUCCESS, 0)
+        temperatures.append(temperature)
+    assert temperatures == sorted(temperatures) and temperatures[0] > 30
+    # Held at stall: T(t) = 30 + 100 * (1 - exp(-t / 180 s)) degC, above 80 after ~125 s.
+    assert temperatures[11] == round(30 + 100 * (1 - math.exp(-60 / 180)))
+    port.bus.wait(10.0)
+    temperature, result, error = ph.read1ByteTxRx(port, 1, PRESENT_TEMPERATURE)
+    assert (temperature, error) == (round(30 + 100 * (1 - math.exp(-130 / 180))), OVERHEAT)
+    assert servo.register_value("torque_limit") == 0  # the default Shutdown mask
+    # Limp, it cools toward ambient; once below the limit a Torque Limit write sticks again.
+    port.bus.wait(30.0)
+    assert ph.write2ByteTxRx(port, 1, TORQUE_LIMIT, 1023) == (COMM_SUCCESS, 0)
+    assert servo.register_value("torque_limit") == 1023
+
+
+def test_ambient_and_model_parameters_are_configurable() -> None:
+    thermal = ThermalModel(ambient_c=20.0, time_constant_s=10.0, rise_at_stall_c=50.0)
+    servo, port = pushing_servo(reaches_goal=True, thermal=thermal)
+    assert servo.register_value("present_temperature") == 20
+    port.bus.wait(100.0)  # ten time constants: settled
+    assert ph.read1ByteTxRx(port, 1, PRESENT_TEMPERATURE) == (70, COMM_SUCCESS, 0)
+
+
+def test_set_temperature_is_a_starting_point_for_the_model() -> None:
+    servo = VirtualServo("MX-28", servo_id=1, baudrate=BAUD)
+    port = make_port(servo)
+    servo.set_temperature(90)
+    assert ph.read1ByteTxRx(port, 1, PRESENT_TEMPERATURE) == (90, COMM_SUCCESS, OVERHEAT)
+    port.bus.wait(180.0)  # one time constant: 30 + 60 / e
+    assert servo.temperature == pytest.approx(30 + 60 / math.e, abs=0.01)
+    assert ph.read1ByteTxRx(port, 1, PRESENT_TEMPERATURE) == (52, COMM_SUCCESS, 0)
+
+
+def test_thermal_steps_compose_exactly() -> None:
+    model = ThermalModel()
+    once = model.step(40.0, 0.5, 30.0)
+    twice = model.step(model.step(40.0, 0.5, 10.0), 0.5, 20.0)
+    assert once == pytest.approx(twice)
+    assert model.step(40.0, 0.5, 1e6) == pytest.approx(model.steady_state(0.5)) == 55.0
+    with pytest.raises(ValueError, match="time_constant_s"):
+        ThermalModel(time_constant_s=0.0)
+
+
+# -- supply voltage ---------------------------------------------------------------------------
+
+
+def test_a_sagging_supply_sets_the_input_voltage_bit_on_every_servo() -> None:
+    servos = [VirtualServo("MX-64", servo_id=i, baudrate=BAUD) for i in (1, 2)]
+    port = VirtualPortHandler(VirtualBus(servos))
+    assert port.openPort() and port.setBaudRate(BAUD)
+    port.bus.set_supply_voltage(5.5)  # below Min Voltage Limit (6.0 V)
+    for servo_id in (1, 2):
+        assert ph.read1ByteTxRx(port, servo_id, PRESENT_VOLTAGE) == (55, COMM_SUCCESS, VOLTAGE)
+        # Input Voltage is not in the default Shutdown mask: the torque stays.
+        assert ph.read2ByteTxRx(port, servo_id, TORQUE_LIMIT) == (1023, COMM_SUCCESS, VOLTAGE)
+    port.bus.set_supply_voltage(11.1)
+    assert ph.read1ByteTxRx(port, 2, PRESENT_VOLTAGE) == (111, COMM_SUCCESS, 0)
+    assert [servo.supply_voltage for servo in servos] == [pytest.approx(11.1)] * 2
+
+
+# -- with the PyBullet world ------------------------------------------------------------------
+
+ONE_LINK = """<?xml version="1.0"?>
+<robot name="one_link">
+  <link name="base_link">
+    <inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>
+    </inertial>
+  </link>
+  <link name="arm">
+    <inertial><origin xyz="0.1 0 0"/><mass value="0.2"/>
+      <inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <collision><origin xyz="0.1 0 0"/><geometry><box size="0.2 0.02 0.02"/></geometry></collision>
+  </link>
+  <joint name="yaw" type="revolute">
+    <parent link="base_link"/><child link="arm"/><axis xyz="0 0 1"/>
+    <limit lower="-1.0" upper="1.0" effort="6" velocity="6.6"/><dynamics damping="0.1"/>
+  </joint>
+</robot>
+"""
+
+
+def test_a_pybullet_joint_blocked_by_an_obstacle_overloads(tmp_path: Path) -> None:
+    physics_module = pytest.importorskip("hal.virtual.physics")
+    urdf = tmp_path / "one_link.urdf"
+    urdf.write_text(ONE_LINK)
+    with physics_module.PyBulletWorld(urdf) as world:
+        joint = world.add_joint("yaw", 1, 2048, control_table("MX-64").physical, math.pi)
+        # A post in the arm's way at 0.5 rad, 0.15 m out; the arm turns about z (no gravity load).
+        world.add_obstacle((0.15 * math.cos(0.5), 0.15 * math.sin(0.5), 0.0), (0.01, 0.01, 0.05))
+        servo = VirtualServo("MX-64", servo_id=1, baudrate=BAUD, joint=joint)
+        port = VirtualPortHandler(VirtualBus([servo], world))
+        assert port.openPort() and port.setBaudRate(BAUD)
+        assert ph.write1ByteTxRx(port, 1, TORQUE_ENABLE, 1) == (COMM_SUCCESS, 0)
+        assert ph.write2ByteTxRx(port, 1, GOAL_POSITION, 2048 + 521) == (COMM_SUCCESS, 0)  # 0.8 rad
+        port.bus.wait(0.5)  # against the post after ~0.1 s, pushing with all it has
+        load, result, error = ph.read2ByteTxRx(port, 1, PRESENT_LOAD)
+        assert (result, error) == (COMM_SUCCESS, 0) and load & 0x3FF >= 950
+        port.bus.wait(1.0)
+        assert ph.read2ByteTxRx(port, 1, TORQUE_LIMIT) == (0, COMM_SUCCESS, OVERLOAD)
