@@ -81,10 +81,10 @@ def _calibration_for(
     if hardware is not None:  # fresh virtual servos: set the limits a configured arm would have
         write_firmware_limits(robot, bus, calibration)
     if calibration.backend != backend:
-        raise CalibrationError(
-            f"{path} was measured on the {calibration.backend!r} backend, not {backend!r}: "
-            f"run `nicu-arm calibrate --backend {backend}` or pass the right --calibration"
-        )
+        # an explicit file may come from another backend: the simulator's calibration is right
+        # for a `nicu-arm virtual-bus` arm reached over --backend serial
+        _log.warning("%s was measured on the %r backend, used on %r", path,
+                     calibration.backend, backend)
     return calibration, path
 
 

@@ -19,9 +19,9 @@ __all__ = ["build_parser", "main"]
 
 
 def _subcommand_modules() -> list[ModuleType]:
-    from nicu_arm.cli import calibrate, configure, scan, status, virtual_bus
+    from nicu_arm.cli import babble, calibrate, configure, reach, scan, status, virtual_bus
 
-    return [scan, status, calibrate, configure, virtual_bus]
+    return [babble, reach, calibrate, scan, status, configure, virtual_bus]
 
 
 def build_parser() -> argparse.ArgumentParser:

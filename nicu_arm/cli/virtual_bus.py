@@ -8,6 +8,7 @@ import sys
 import threading
 from types import FrameType
 
+from hal.virtual.faults import FaultInjector, parse_fault_spec
 from hal.virtual.pty_server import PtyServer
 from nicu_arm.robot_config import load_robot
 from nicu_arm.virtual_hardware import build_virtual_hardware
@@ -42,11 +43,18 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument(
         "--gui", action="store_true", help="open the PyBullet window (needs a display)"
     )
+    parser.add_argument(
+        "--faults",
+        metavar="SPEC",
+        help="inject seeded faults, e.g. 'drop=0.01,corrupt=0.001,unplug=13@2.0-3.5,seed=7' "
+        "(probabilities per reply; ID@T0-T1 windows in simulated seconds; see hal.virtual.faults)",
+    )
     parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
     robot = load_robot(args.robot)
+    faults = None if args.faults is None else parse_fault_spec(args.faults)
     stop = threading.Event()
 
     def request_stop(signum: int, frame: FrameType | None) -> None:
@@ -62,6 +70,8 @@ def run(args: argparse.Namespace) -> int:
                 hardware.bus, baudrate=robot.bus.baudrate, realtime=args.realtime
             ) as server,
         ):
+            if faults is not None:
+                FaultInjector(faults).install(hardware.bus)
             print(server.path, flush=True)
             print(
                 f"serving {robot.name}: {len(robot.joints)} servos (IDs "

@@ -1,0 +1,181 @@
+"""``nicu-arm babble``: learn the arm's inverse kinematics by goal babbling, on sim or hardware."""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from types import FrameType
+from typing import Any
+
+from tqdm import tqdm
+
+from hal.errors import NicuArmError
+from nicu_arm.backends import open_session
+from nicu_arm.learning import METHODS, BabblingRun, Progress, make_method
+from nicu_arm.learning.arm_adapter import LearnedJoints
+from nicu_arm.learning.job import evaluator_for, new_run_dir, write_outputs
+from nicu_arm.learning.run import CHECKPOINT_FILE
+from nicu_arm.paths import runs_dir
+from nicu_arm.robot_config import load_robot
+
+__all__ = ["register", "run"]
+
+DEFAULT_SAMPLES = 6000
+
+
+class _InterruptedError(Exception):
+    """Ctrl-C (or SIGTERM) arrived; raised at the next sample boundary."""
+
+
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    parser = subparsers.add_parser(
+        "babble",
+        help="learn to reach by goal babbling (default: the simulated NICU arm, ~1 minute)",
+        description=(
+            "The arm explores by goal babbling and an online neural network learns goal "
+            "position (metres, robot base frame) -> joint angles (radians), with no model of "
+            "the arm. Test errors (mm) on the dense, fixed and seen goal sets are reported as "
+            "it learns. Ctrl-C saves a checkpoint; --resume continues. Outputs in --out: "
+            "weights.npz, checkpoint.npz, curve.csv/png, workspace.png, fixed_errors.png."
+        ),
+    )
+    parser.add_argument("--robot", default="nicu", help="robot name or robot YAML (default: nicu)")
+    parser.add_argument("--backend", choices=["sim", "serial"], default="sim")
+    parser.add_argument("--port", help="serial device for --backend serial, e.g. /dev/ttyUSB0")
+    parser.add_argument(
+        "--method",
+        choices=sorted(METHODS),
+        default="default",
+        help="exploration and learning method (default: default; thesis = the 2015 thesis)",
+    )
+    parser.add_argument(
+        "--samples",
+        type=int,
+        default=DEFAULT_SAMPLES,
+        help=f"movements to make, each one a training sample (default: {DEFAULT_SAMPLES})",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
+    parser.add_argument(
+        "--out",
+        type=Path,
+        help="run directory (default: a new one under $NICU_ARM_HOME/runs/ROBOT/)",
+    )
+    parser.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the run in --out (default: the robot's latest run) for --samples more",
+    )
+    parser.add_argument(
+        "--calibration", type=Path, help="calibration file (default: the backend's default)"
+    )
+    parser.set_defaults(run=run)
+
+
+@contextmanager
+def _stop_at_sample_boundary() -> Iterator[list[bool]]:
+    """SIGINT/SIGTERM set a flag; the progress callback turns it into an exception between
+    samples, so a checkpoint is never taken mid-sample."""
+    requested = [False]
+
+    def request(signum: int, frame: FrameType | None) -> None:
+        requested[0] = True
+
+    previous = {sig: signal.signal(sig, request) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield requested
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+def _latest_run(robot: str) -> Path:
+    runs = sorted(p.parent for p in runs_dir(robot).glob(f"*/{CHECKPOINT_FILE}"))
+    if not runs:
+        raise NicuArmError(
+            f"no run of {robot!r} to resume under {runs_dir(robot)}: start one without --resume"
+        )
+    return runs[-1]
+
+
+def _describe(progress: Progress) -> dict[str, str]:
+    if progress.evaluation is None:
+        return {}
+    return {name: f"{stats.mean:.1f}mm" for name, stats in sorted(progress.evaluation.items())}
+
+
+def run(args: argparse.Namespace) -> int:
+    robot = load_robot(args.robot)
+    if args.samples < 1:
+        raise NicuArmError(f"--samples must be at least 1, got {args.samples}")
+    out: Path = (
+        args.out
+        or (_latest_run(robot.name) if args.resume else None)
+        or new_run_dir(robot.name, args.method, args.seed)
+    )
+    if args.resume and not (out / CHECKPOINT_FILE).is_file():
+        raise NicuArmError(f"no checkpoint in {out} to resume: drop --resume to start a new run")
+    if not args.resume and (out / CHECKPOINT_FILE).is_file():
+        raise NicuArmError(f"{out} already holds a run: add --resume to continue it, or pick --out")
+    with open_session(
+        robot, args.backend, port=args.port, calibration_file=args.calibration
+    ) as session:
+        arm = LearnedJoints(session.arm)
+        evaluator = evaluator_for(robot, arm.joint_ranges)
+        if args.resume:
+            babbling = BabblingRun.resume(out, arm, evaluator)
+            print(f"resuming {out} at {babbling.samples} samples", file=sys.stderr)
+        else:
+            method = make_method(args.method, arm.joint_ranges, arm.home, seed=args.seed)
+            babbling = BabblingRun(arm, method, evaluator, checkpoint_dir=out)
+        request: dict[str, Any] = {
+            "robot": robot.name,
+            "backend": args.backend,
+            "method": babbling.method.name,
+            "seed": args.seed,
+            "calibration_file": str(session.calibration_file),
+        }
+        calibration = session.calibration.to_document()
+        bar = tqdm(total=args.samples, unit="sample", desc=f"babble {robot.name}", file=sys.stderr)
+        start = babbling.samples
+        interrupted = False
+        failure: NicuArmError | None = None
+        with _stop_at_sample_boundary() as stop_requested, bar:
+
+            def report(progress: Progress) -> None:
+                bar.update(progress.samples - start - bar.n)
+                if progress.evaluation is not None:
+                    bar.set_postfix(_describe(progress), refresh=False)
+                if stop_requested[0]:
+                    raise _InterruptedError
+
+            try:
+                babbling.run(args.samples, report)
+            except _InterruptedError:
+                interrupted = True
+            except NicuArmError as error:  # keep what was learned, then report the failure
+                failure = error
+        babbling.save_checkpoint(out)
+        weights = write_outputs(babbling, out, robot, arm.joint_names, calibration, request)
+    if failure is not None:
+        print(
+            f"stopped at {babbling.samples} samples; checkpoint and weights saved in {out}",
+            file=sys.stderr,
+        )
+        raise failure
+    summary = ", ".join(
+        f"{name} {stats.mean:.1f} mm" for name, stats in sorted(babbling.last_evaluation.items())
+    )
+    print(f"{babbling.samples} samples, {babbling.failures} failed measurements skipped")
+    if summary:
+        print(f"mean error: {summary}")
+    print(f"weights: {weights}")
+    print(f"plots and curve: {out}")
+    if interrupted:
+        print(f"interrupted: checkpoint saved; continue with --resume --out {out}")
+        return 130
+    print(f"try: nicu-arm reach 0.15 -0.15 0.0 --robot {robot.name}")
+    return 0

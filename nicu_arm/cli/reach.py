@@ -1,0 +1,227 @@
+"""``nicu-arm reach X Y Z``: move the hand to a point with learned weights, on sim or hardware."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hal.errors import NicuArmError
+from nicu_arm.backends import open_session
+from nicu_arm.learning.job import latest_weights
+from nicu_arm.learning.model import TrainedModel, load_model
+from nicu_arm.reach import Reacher, ReachResult, check_model
+from nicu_arm.render import render_pose
+from nicu_arm.robot_config import RobotConfig, load_robot
+
+__all__ = ["read_goals", "register", "run"]
+
+EXIT_OUTSIDE_TOLERANCE = 3
+
+
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    parser = subparsers.add_parser(
+        "reach",
+        help="move the hand to X Y Z (metres, robot base frame) with learned weights",
+        description=(
+            "Move the hand to the point X Y Z, in metres, in the robot's base frame: the URDF's "
+            "root link (NICU: the torso centre, x forward, y to the robot's left, z up). The "
+            "network gives joint angles, the safety layer checks them (limits are rejected, "
+            "never clamped; the path is collision-checked), the arm moves and the hand is "
+            "measured; closed loop (default) then corrects with the observed error. Exit code "
+            "0: within tolerance; 3: moved but outside tolerance; 1: refused or failed."
+        ),
+    )
+    parser.add_argument("x", type=float, nargs="?", help="metres, base frame")
+    parser.add_argument("y", type=float, nargs="?", help="metres, base frame")
+    parser.add_argument("z", type=float, nargs="?", help="metres, base frame")
+    parser.add_argument("--file", type=Path, help="CSV of goals, one 'x,y,z' per line (metres)")
+    parser.add_argument("--robot", default="nicu", help="robot name or robot YAML (default: nicu)")
+    parser.add_argument(
+        "--weights", type=Path, help="weights.npz (default: the robot's most recent run)"
+    )
+    parser.add_argument("--backend", choices=["sim", "serial"], default="sim")
+    parser.add_argument("--port", help="serial device for --backend serial, e.g. /dev/ttyUSB0")
+    parser.add_argument("--calibration", type=Path, help="calibration file (default: backend's)")
+    parser.add_argument(
+        "--open-loop", action="store_true", help="one move, no corrections from the measured error"
+    )
+    parser.add_argument(
+        "--tolerance",
+        type=float,
+        default=1.0,
+        metavar="MM",
+        help="closed loop stops within this error, millimetres (default: 1)",
+    )
+    parser.add_argument(
+        "--max-moves", type=int, default=6, help="closed-loop moves per goal (default: 6)"
+    )
+    parser.add_argument(
+        "--nearest",
+        action="store_true",
+        help="for a goal outside the explored workspace, reach the nearest explored point instead",
+    )
+    parser.add_argument("--dry-run", action="store_true", help="plan and check, do not move")
+    parser.add_argument("--json", action="store_true", help="print JSON (one object per goal)")
+    parser.add_argument("--render", type=Path, metavar="FILE.png", help="picture of the result")
+    parser.set_defaults(run=run)
+
+
+def read_goals(path: Path) -> list[np.ndarray]:
+    """Goals from a CSV file, one ``x,y,z`` (metres) per line; blank lines and # comments skip."""
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except OSError as error:
+        raise NicuArmError(f"cannot read goals from {path}: {error.strerror}") from error
+    goals = []
+    for number, line in enumerate(lines, start=1):
+        text = line.split("#", 1)[0].strip()
+        if not text:
+            continue
+        fields = [f.strip() for f in text.split(",")]
+        try:
+            values = [float(f) for f in fields]
+        except ValueError:
+            raise NicuArmError(f"{path}:{number}: expected x,y,z numbers, got {line!r}") from None
+        if len(values) != 3:
+            raise NicuArmError(f"{path}:{number}: expected 3 values x,y,z, got {len(values)}")
+        goals.append(np.array(values))
+    if not goals:
+        raise NicuArmError(f"{path} holds no goals (one 'x,y,z' per line, metres)")
+    return goals
+
+
+def _goals(args: argparse.Namespace) -> list[np.ndarray]:
+    given = [args.x, args.y, args.z]
+    if args.file is not None:
+        if any(v is not None for v in given):
+            raise NicuArmError("give either X Y Z or --file, not both")
+        return read_goals(args.file)
+    if any(v is None for v in given):
+        raise NicuArmError("give the goal as X Y Z in metres (or --file goals.csv)")
+    return [np.array(given, dtype=float)]
+
+
+def _model(args: argparse.Namespace, robot: RobotConfig) -> tuple[TrainedModel, Path]:
+    path = args.weights or latest_weights(robot.name)
+    if path is None:
+        raise NicuArmError(
+            f"no weights for {robot.name!r} yet: train with `nicu-arm babble --robot "
+            f"{robot.name}` or pass --weights FILE"
+        )
+    if args.weights is None:
+        print(f"using weights {path}", file=sys.stderr)
+    return load_model(path), path
+
+
+def _text(result: ReachResult, names: list[str], dry_run: bool) -> str:
+    def point(p: np.ndarray) -> str:
+        return "(" + ", ".join(f"{v:+.4f}" for v in p) + ") m"
+
+    lines = []
+    if result.requested is not None:
+        lines.append(
+            f"requested {point(result.requested)} is outside the explored workspace; "
+            "reaching the nearest explored point"
+        )
+    lines.append(f"target   {point(result.target)}")
+    if not dry_run and result.reached is not None:
+        lines.append(f"reached  {point(result.reached)}")
+        within = "within" if result.within_tolerance else "OUTSIDE"
+        lines.append(
+            f"error    {result.error_mm:.2f} mm ({within} {result.tolerance_mm:g} mm), "
+            f"{result.moves} move{'s' if result.moves != 1 else ''}"
+        )
+    degrees = ", ".join(
+        f"{n} {math.degrees(a):.2f}" for n, a in zip(names, result.joints, strict=True)
+    )
+    lines.append(f"joints   {degrees} deg" + (" (planned, dry run)" if dry_run else ""))
+    return "\n".join(lines)
+
+
+def _summary(errors: list[float], refused: int) -> dict[str, Any]:
+    values = np.array(errors) if errors else np.array([np.nan])
+    return {
+        "summary": True,
+        "goals": len(errors) + refused,
+        "reached": len(errors),
+        "refused": refused,
+        "mean_mm": round(float(np.mean(values)), 3),
+        "median_mm": round(float(np.median(values)), 3),
+        "p95_mm": round(float(np.percentile(values, 95)), 3),
+        "max_mm": round(float(np.max(values)), 3),
+    }
+
+
+def run(args: argparse.Namespace) -> int:
+    robot = load_robot(args.robot)
+    goals = _goals(args)
+    model, _ = _model(args, robot)
+    names = [j.name for j in robot.learn_joints]
+    batch = args.file is not None
+    with open_session(
+        robot, args.backend, port=args.port, calibration_file=args.calibration
+    ) as session:
+        columns = [i for i, j in enumerate(robot.joints) if j.learn]
+        check_model(
+            model, robot, session.arm.policy.limits[columns], session.calibration.to_document()
+        )
+        reacher = Reacher(
+            model, session.arm, tolerance=args.tolerance / 1000, max_moves=args.max_moves
+        )
+        errors: list[float] = []
+        refused = 0
+        outside = False
+        last: ReachResult | None = None
+        for goal in goals:
+            try:
+                result = reacher.reach(
+                    goal,
+                    closed_loop=not args.open_loop,
+                    nearest=args.nearest,
+                    dry_run=args.dry_run,
+                )
+            except NicuArmError as error:
+                if not batch:
+                    raise
+                refused += 1
+                message = {"target": goal.tolist(), "refused": str(error)}
+                print(json.dumps(message) if args.json else f"refused {goal.tolist()}: {error}")
+                continue
+            last = result
+            if result.error_mm is not None:
+                errors.append(result.error_mm)
+                outside = outside or not result.within_tolerance
+            print(
+                json.dumps(result.to_json(names))
+                if args.json
+                else _text(result, names, args.dry_run)
+            )
+        if args.render and last is not None:
+            angles = dict(
+                zip(
+                    [j.urdf_joint for j in robot.joints],
+                    session.arm.read_joints().tolist(),
+                    strict=True,
+                )
+            )
+            render_pose(robot, angles, args.render, markers=[last.target])
+            print(f"picture: {args.render}", file=sys.stderr)
+    if batch:
+        summary = _summary(errors, refused)
+        if args.json:
+            print(json.dumps(summary))
+        else:
+            print(
+                f"{summary['reached']} of {summary['goals']} goals reached; error mm: mean "
+                f"{summary['mean_mm']}, median {summary['median_mm']}, p95 {summary['p95_mm']}, "
+                f"max {summary['max_mm']}"
+            )
+    if refused:
+        return 1
+    return EXIT_OUTSIDE_TOLERANCE if outside else 0

@@ -1,0 +1,78 @@
+"""The learner's only view of a robot: :class:`BabblingArm`, and a guard for failed measurements.
+
+Joint values are radians, positions metres in the robot base frame.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from hal.errors import NicuArmError
+
+__all__ = ["BabblingArm", "GuardedArm", "Sample"]
+
+log = logging.getLogger(__name__)
+
+
+@runtime_checkable
+class BabblingArm(Protocol):
+    """An arm the learner can command and observe.
+
+    ``joint_ranges`` (n_joints, 2): [low, high] per joint in radians, the learning range.
+    ``home`` (n_joints,): the home posture in radians.
+    ``move(q)`` commands joints (radians, inside the ranges) and returns the measured hand
+    position (3,) in metres in the robot base frame. It may raise
+    :class:`hal.errors.NicuArmError` for a failed or unclean measurement.
+    """
+
+    joint_ranges: np.ndarray
+    home: np.ndarray
+
+    def move(self, q: np.ndarray) -> np.ndarray:
+        """Command joints ``q`` (radians) and return the measured hand position (3,) metres."""
+        ...
+
+
+@dataclass(frozen=True)
+class Sample:
+    """One executed movement: joints ``q`` (radians) and the observed hand ``position`` (m)."""
+
+    q: np.ndarray
+    position: np.ndarray
+
+
+class GuardedArm:
+    """Wraps a :class:`BabblingArm`: clips commands, skips failed measurements, counts them.
+
+    :meth:`move` returns ``None`` for a failed measurement (the caller must not train on it)
+    and re-raises the error after ``max_consecutive_failures`` failures in a row.
+    """
+
+    def __init__(self, arm: BabblingArm, max_consecutive_failures: int = 10) -> None:
+        self.arm = arm
+        self.joint_ranges = np.asarray(arm.joint_ranges, dtype=float)
+        self.home = np.asarray(arm.home, dtype=float)
+        self.max_consecutive_failures = max_consecutive_failures
+        self.failures = 0
+        self.consecutive_failures = 0
+        self.moves = 0
+
+    def move(self, q: np.ndarray) -> Sample | None:
+        """Move to ``q`` clipped to the ranges; the sample, or ``None`` if measuring failed."""
+        q = np.clip(np.asarray(q, dtype=float), self.joint_ranges[:, 0], self.joint_ranges[:, 1])
+        try:
+            position = np.asarray(self.arm.move(q), dtype=float)
+        except NicuArmError as error:
+            self.failures += 1
+            self.consecutive_failures += 1
+            log.warning("measurement failed (%d in a row): %s", self.consecutive_failures, error)
+            if self.consecutive_failures >= self.max_consecutive_failures:
+                raise
+            return None
+        self.consecutive_failures = 0
+        self.moves += 1
+        return Sample(q=q, position=position.reshape(3).copy())

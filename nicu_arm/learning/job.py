@@ -1,0 +1,114 @@
+"""What a babbling job needs beyond the learner: test sets for a robot, run directories, outputs.
+
+The test sets use ground truth that the learner never sees: forward kinematics of the robot's
+URDF (:mod:`nicu_arm.kinematics`; on the simulator it agrees with PyBullet's hand link to 1e-7 m).
+An evaluation feeds each goal to the network and measures where the network's joint angles put
+the hand, in millimetres.
+
+A run directory holds ``checkpoint.npz`` (resumable state), ``weights.npz`` (the model),
+``curve.csv`` and ``curve.png`` (error vs samples for the fixed, seen and dense sets),
+``workspace.png`` (reached positions, three projections), ``fixed_errors.png`` (per-point errors on
+the fixed set, green ≤ 4 cm, red above) and ``run.json`` (what was asked for).
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from nicu_arm.atomic import atomic_write_text
+from nicu_arm.kinematics import Kinematics
+from nicu_arm.learning import plots
+from nicu_arm.learning.evaluation import Evaluator, errors_mm
+from nicu_arm.learning.run import BabblingRun
+from nicu_arm.learning.test_sets import dense_set, fixed_set
+from nicu_arm.paths import runs_dir
+from nicu_arm.robot_config import RobotConfig
+
+__all__ = [
+    "RUN_FILE",
+    "WEIGHTS_FILE",
+    "evaluator_for",
+    "ground_truth",
+    "latest_weights",
+    "new_run_dir",
+    "write_outputs",
+]
+
+WEIGHTS_FILE = "weights.npz"
+RUN_FILE = "run.json"
+_FIXED_DEFAULTS = {"fixed_min_distance_m": 0.10, "fixed_max_points": 110}
+
+
+def ground_truth(robot: RobotConfig) -> Callable[[np.ndarray], np.ndarray]:
+    """Hand positions (N, 3) m, base frame, of learned-joint angles (N, n) rad; others at home."""
+    return Kinematics.from_robot(robot).forward
+
+
+def evaluator_for(robot: RobotConfig, joint_ranges: np.ndarray) -> Evaluator:
+    """The dense set (1,000 goals, fixed seed) and the thesis' fixed set for ``robot``.
+
+    The fixed set's spacing and size come from the robot config's ``evaluation`` section
+    (default 0.10 m and 110 points; SURALP 0.16 m and 60, as in the thesis).
+    """
+    options = {**_FIXED_DEFAULTS, **robot.extra.get("evaluation", {})}
+    forward = ground_truth(robot)
+    return Evaluator(
+        forward,
+        dense=dense_set(forward, joint_ranges),
+        fixed=fixed_set(
+            forward,
+            joint_ranges,
+            min_distance=float(options["fixed_min_distance_m"]),
+            max_points=int(options["fixed_max_points"]),
+        ),
+    )
+
+
+def new_run_dir(robot: str, method: str, seed: int) -> Path:
+    """A fresh directory under the robot's runs directory, named by time, method and seed."""
+    stamp = datetime.now(UTC).strftime("%Y%m%d-%H%M%S")
+    return runs_dir(robot) / f"{stamp}-{method}-seed{seed}"
+
+
+def latest_weights(robot: str) -> Path | None:
+    """The most recently written weights file of ``robot``'s runs, if any."""
+    candidates = list(runs_dir(robot).glob(f"*/{WEIGHTS_FILE}"))
+    return max(candidates, key=lambda p: p.stat().st_mtime) if candidates else None
+
+
+def write_outputs(
+    run: BabblingRun,
+    directory: Path,
+    robot: RobotConfig,
+    joint_names: list[str],
+    calibration: dict[str, Any],
+    request: dict[str, Any],
+) -> Path:
+    """Write the model, curve, plots and ``run.json`` into ``directory``; returns the weights."""
+    weights = run.save_model(
+        directory / WEIGHTS_FILE, robot=robot.name, joint_names=joint_names, calibration=calibration
+    )
+    run.curve.write_csv(directory / "curve.csv")
+    title = f"{robot.name}, {run.method.name}, {run.samples} samples"
+    plots.plot_learning_curve(run.curve, directory / "curve.png", title=title)
+    reached = run.reached.positions[: run.reached.size]
+    plots.plot_workspace(reached, directory / "workspace.png", title=title)
+    if run.evaluator is not None and "fixed" in run.evaluator.sets:
+        goals = run.evaluator.sets["fixed"]
+        errors = errors_mm(run.method.predict, run.evaluator.forward, goals)
+        plots.plot_fixed_errors(goals, errors, directory / "fixed_errors.png")
+    summary = {
+        **request,
+        "samples": run.samples,
+        "lines": run.method.lines,
+        "failures": run.failures,
+        "last_evaluation": {k: v.__dict__ for k, v in run.last_evaluation.items()},
+    }
+    atomic_write_text(directory / RUN_FILE, json.dumps(summary, indent=2))
+    return weights

@@ -1,0 +1,28 @@
+"""Exploration methods sharing the :class:`Method` interface; build one with :func:`make_method`."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from nicu_arm.learning.methods.base import Method
+from nicu_arm.learning.methods.default import DefaultMethod
+from nicu_arm.learning.methods.motor import MotorBabbling
+from nicu_arm.learning.methods.rolf import RolfGoalBabbling
+from nicu_arm.learning.methods.thesis import ThesisMethod
+
+__all__ = ["METHODS", "Method", "make_method"]
+
+METHODS: dict[str, type[Method]] = {
+    cls.name: cls for cls in (DefaultMethod, ThesisMethod, RolfGoalBabbling, MotorBabbling)
+}
+
+
+def make_method(
+    name: str, joint_ranges: np.ndarray, home: np.ndarray, seed: int = 0, **hyper: Any
+) -> Method:
+    """Build method ``name`` (one of :data:`METHODS`) for an arm's ranges and home (radians)."""
+    if name not in METHODS:
+        raise ValueError(f"unknown method {name!r}; choose one of {sorted(METHODS)}")
+    return METHODS[name](joint_ranges, home, seed, **hyper)

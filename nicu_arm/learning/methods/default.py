@@ -1,0 +1,201 @@
+"""The project's default learner: goal babbling along short paths, with a learned forward model.
+
+(Docstring with measured numbers: see the end of this text, filled in after benchmarking.)
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+
+from nicu_arm.learning.environment import GuardedArm, Sample
+from nicu_arm.learning.methods.base import Method
+from nicu_arm.learning.mlp import MLP, Adam
+from nicu_arm.learning.normalization import joints_from_unit, unit_from_joints
+from nicu_arm.learning.replay import ReplayBuffer
+
+__all__ = ["DefaultMethod"]
+
+
+class DefaultMethod(Method):
+    """Distal-teacher goal babbling along bounded-step paths (see module docstring)."""
+
+    name = "default"
+    uses_lines = False
+    defaults: ClassVar[dict[str, Any]] = {
+        "hidden": [64, 64],
+        "activation": "tanh",
+        "output": "linear",
+        "forward_hidden": [64, 64],
+        "learning_rate": 2e-3,
+        "batch_size": 64,
+        "updates_per_sample": 1,
+        "recent": 256,
+        "recent_share": 0.25,
+        "redundancy_weight": 0.05,
+        "max_joint_step": 0.05,  # radians per joint per movement (~2.9°)
+        "goal_step": 0.2,  # normalised goal units per movement along a goal path
+        "motor_path_share": 0.3,  # share of paths that walk to a random posture
+        "motor_noise": 0.03,  # per-path constant motor offset, [0, 1]-per-joint units
+        "goal_noise": 0.3,  # destination noise around its base, normalised goal units
+        "motor_destination": "arcsine",
+        "tournament": 8,
+        "max_path_steps": 60,
+        "min_scale": 0.05,
+    }
+    meta_fields = (
+        "motor_path",
+        "destination",
+        "line_start",
+        "line_end",
+        "line_n",
+        "line_k",
+        "noise",
+        "prev_unit",
+    )
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        n_joints = len(self.joint_ranges)
+        h = self.hyper
+        self.forward_net = MLP([n_joints, *h["forward_hidden"], 3], "tanh", "linear", self.rng)
+        self.inverse_opt = Adam(self.model.net, float(h["learning_rate"]))
+        self.forward_opt = Adam(self.forward_net, float(h["learning_rate"]))
+        self.buffer = ReplayBuffer(n_joints)
+        self.goals = ReplayBuffer(0)  # positions: past targets x*; weights: observed reach error
+        width = self.joint_ranges[:, 1] - self.joint_ranges[:, 0]
+        self.unit_step = float(h["max_joint_step"]) / width
+        # the current path
+        self.motor_path: bool | None = None  # None: no path active
+        self.destination: np.ndarray | None = None  # unit posture of a motor path
+        self.line_start: np.ndarray | None = None  # goal path: from (m)
+        self.line_end: np.ndarray | None = None  # goal path: to (m)
+        self.line_n = 0  # goal path: number of steps
+        self.line_k = 0  # steps made on the current path
+        self.noise: np.ndarray | None = None  # per-path motor offset
+        self.prev_unit: np.ndarray | None = None  # last commanded posture, [0, 1] per joint
+
+    def start(self, home_sample: Sample) -> None:
+        """Home function: zero output weights and the home posture as output bias."""
+        net = self.model.net
+        net.weights[-1][:] = 0.0
+        net.biases[-1][:] = self.model.target_from_joints(home_sample.q)
+        self.prev_unit = unit_from_joints(home_sample.q, self.joint_ranges)
+        self._learn(home_sample)
+
+    # -- exploration ------------------------------------------------------------------------
+
+    def _new_path(self) -> None:
+        n_joints = len(self.joint_ranges)
+        h = self.hyper
+        self.line_k = 0
+        self.noise = self.rng.normal(0.0, h["motor_noise"], n_joints)
+        if self.rng.random() < h["motor_path_share"] or self.buffer.size < 2:
+            self.motor_path = True
+            if h["motor_destination"] == "arcsine":
+                self.destination = self.rng.beta(0.5, 0.5, n_joints)
+            else:
+                self.destination = self.rng.uniform(0.0, 1.0, n_joints)
+            return
+        self.motor_path = False
+        assert self.prev_unit is not None
+        start = self.buffer.positions[self.buffer.size - 1].copy()
+        end = self._pick_goal()
+        distance = float(np.linalg.norm(end - start)) / self.model.scale
+        self.line_start, self.line_end = start, end
+        self.line_n = max(1, int(np.ceil(distance / float(h["goal_step"]))))
+
+    def explore(self, arm: GuardedArm) -> Sample | None:
+        """One bounded step along the current path; then learn."""
+        assert self.prev_unit is not None
+        if self.motor_path is None:
+            self._new_path()
+        assert self.noise is not None
+        self.line_k += 1
+        goal = None
+        if self.motor_path:
+            assert self.destination is not None
+            wanted = self.destination
+        else:
+            assert self.line_start is not None and self.line_end is not None
+            f = min(1.0, self.line_k / self.line_n)
+            goal = self.line_start + f * (self.line_end - self.line_start)
+            wanted = self.model.predict_unit(goal) + self.noise
+        delta = np.clip(wanted - self.prev_unit, -self.unit_step, self.unit_step)
+        unit = np.clip(self.prev_unit + delta, 0.0, 1.0)
+        arrived = bool(np.all(np.abs(wanted - self.prev_unit) <= self.unit_step))
+        self.prev_unit = unit
+        done = arrived if self.motor_path else self.line_k >= self.line_n
+        if done or self.line_k >= self.hyper["max_path_steps"]:
+            self.lines += 1
+            self.motor_path = None
+        sample = arm.move(joints_from_unit(unit, self.joint_ranges))
+        if sample is None:
+            return None
+        if goal is not None:
+            self.goals.add(goal, np.zeros(0), float(np.linalg.norm(sample.position - goal)))
+        self._learn(sample)
+        return sample
+
+    def _pick_goal(self) -> np.ndarray:
+        """A destination (3,) metres near a past target or position, biased to large errors."""
+        k = int(self.hyper["tournament"])
+        if self.goals.size >= k and self.rng.random() < 0.5:
+            idx = self.rng.integers(0, self.goals.size, k)
+            best = idx[np.argmax(self.goals.weights[idx])]
+            base = self.goals.positions[best].copy()
+            self.goals.weights[best] = 0.0  # re-attempted now: its new error will be recorded
+        else:
+            base = self.buffer.positions[self.rng.integers(0, self.buffer.size)]
+        return base + self.rng.normal(0.0, self.hyper["goal_noise"], 3) * self.model.scale
+
+    # -- learning ---------------------------------------------------------------------------
+
+    def _learn(self, sample: Sample) -> None:
+        self.observe(sample)
+        self.buffer.add(sample.position, unit_from_joints(sample.q, self.joint_ranges), 1.0)
+        h = self.hyper
+        for _ in range(int(h["updates_per_sample"])):
+            idx = self.buffer.indices(
+                self.rng, int(h["batch_size"]), int(h["recent"]), float(h["recent_share"])
+            )
+            x = self.model.normalise_goal(self.buffer.positions[idx])
+            u = 2.0 * self.buffer.units[idx] - 1.0
+            self.forward_opt.step(u, x)
+            self._inverse_step(x, u)
+
+    def _inverse_step(self, x: np.ndarray, u_sample: np.ndarray) -> None:
+        """Distal-teacher step of the inverse network on goals ``x`` (normalised)."""
+        n = len(x)
+        g_acts = self.model.net.forward_all(x)
+        u = g_acts[-1]
+        f_acts = self.forward_net.forward_all(u)
+        _, _, d_u = self.forward_net.backward(f_acts, (f_acts[-1] - x) / n)
+        d_u += self.hyper["redundancy_weight"] * (u - u_sample) / n
+        d_u += (u - np.clip(u, -1.0, 1.0)) / n
+        d_w, d_b, _ = self.model.net.backward(g_acts, d_u)
+        self.inverse_opt.apply(d_w, d_b)
+
+    # -- state ------------------------------------------------------------------------------
+
+    def extra_arrays(self) -> dict[str, np.ndarray]:
+        """Forward network, both Adam states, the replay buffer and the goal memory."""
+        out = {f"fwd/{k}": v for k, v in self.forward_net.params().items()}
+        out.update({f"iopt/{k}": v for k, v in self.inverse_opt.state().items()})
+        out.update({f"fopt/{k}": v for k, v in self.forward_opt.state().items()})
+        out.update({f"buf/{k}": v for k, v in self.buffer.state().items()})
+        out.update({f"goal/{k}": v for k, v in self.goals.state().items()})
+        return out
+
+    def load_extra_arrays(self, arrays: dict[str, np.ndarray]) -> None:
+        """Restore :meth:`extra_arrays`."""
+
+        def part(prefix: str) -> dict[str, np.ndarray]:
+            return {k[len(prefix) :]: v for k, v in arrays.items() if k.startswith(prefix)}
+
+        self.forward_net.set_params(part("fwd/"))
+        self.inverse_opt.load_state(part("iopt/"))
+        self.forward_opt.load_state(part("fopt/"))
+        self.buffer.load_state(part("buf/"))
+        self.goals.load_state(part("goal/"))

@@ -1,0 +1,102 @@
+"""The trained-model file: network weights and everything needed to use them, in one ``.npz``.
+
+Arrays: the network's weights (``net/...``) and the explored hand positions (``explored``, metres).
+Metadata (JSON, embedded): format version, robot name, joint names and ranges (radians), home
+(radians), the goal normalisation (offset metres, scale metres), the network architecture,
+method and hyper-parameters, samples seen, final metrics, and an opaque ``calibration`` dict
+from the caller. No pickle anywhere.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hal.errors import ConfigError
+from nicu_arm.learning.inverse import InverseModel
+from nicu_arm.learning.mlp import MLP
+from nicu_arm.learning.storage import read_npz, write_npz
+
+__all__ = ["FORMAT", "TrainedModel", "load_model", "save_model"]
+
+FORMAT = "nicu-arm-ik-model/1"
+
+
+@dataclass
+class TrainedModel:
+    """A loaded inverse model plus its metadata."""
+
+    inverse: InverseModel
+    meta: dict[str, Any] = field(default_factory=dict)
+    explored: np.ndarray = field(default_factory=lambda: np.empty((0, 3)))
+
+    @property
+    def joint_names(self) -> list[str]:
+        """Names of the learned joints, in output order."""
+        return list(self.meta.get("joint_names", []))
+
+    @property
+    def joint_ranges(self) -> np.ndarray:
+        """(n_joints, 2) learning ranges in radians."""
+        return self.inverse.joint_ranges
+
+    def predict(self, goals: np.ndarray) -> np.ndarray:
+        """Goals (N, 3) or (3,) metres, robot base frame → joints radians inside the ranges."""
+        return self.inverse.predict(goals)
+
+
+def save_model(
+    path: str | Path,
+    inverse: InverseModel,
+    *,
+    robot: str,
+    joint_names: list[str],
+    method: str,
+    hyper: dict[str, Any],
+    samples: int,
+    metrics: dict[str, Any],
+    calibration: dict[str, Any] | None = None,
+    home: np.ndarray | None = None,
+    explored: np.ndarray | None = None,
+) -> Path:
+    """Atomically write a model file (see module docstring); returns the path.
+
+    ``explored`` (N, 3) metres: hand positions reached while learning, kept so that a user of the
+    model can tell a goal inside the explored workspace from one outside it.
+    """
+    arrays = {f"net/{k}": v for k, v in inverse.net.params().items()}
+    if explored is not None:
+        arrays["explored"] = np.asarray(explored, dtype=float).reshape(-1, 3)
+    meta = {
+        "format": FORMAT,
+        "robot": robot,
+        "joint_names": list(joint_names),
+        "joint_ranges": inverse.joint_ranges.tolist(),
+        "home": None if home is None else np.asarray(home, float).tolist(),
+        "input_offset": inverse.offset.tolist(),
+        "input_scale": inverse.scale,
+        "network": inverse.net.config(),
+        "method": method,
+        "hyper": hyper,
+        "samples": samples,
+        "metrics": metrics,
+        "calibration": calibration or {},
+    }
+    return write_npz(path, arrays, meta)
+
+
+def load_model(path: str | Path) -> TrainedModel:
+    """Load a model file written by :func:`save_model` (no pickle)."""
+    arrays, meta = read_npz(path)
+    if meta.get("format") != FORMAT:
+        raise ConfigError(str(path), "format", f"expected {FORMAT!r}, got {meta.get('format')!r}")
+    net = MLP.from_config(
+        meta["network"], {k[4:]: v for k, v in arrays.items() if k.startswith("net/")}
+    )
+    inverse = InverseModel(
+        net, np.array(meta["joint_ranges"]), np.array(meta["input_offset"]), meta["input_scale"]
+    )
+    return TrainedModel(inverse, meta, arrays.get("explored", np.empty((0, 3))))

@@ -1,0 +1,245 @@
+"""A babbling run: method + network + evaluation + checkpoints, resumable bit for bit.
+
+``BabblingRun(arm, method, evaluator).run(n_samples, progress_callback)`` makes ``n_samples``
+successful movements (failed measurements are skipped and counted, not trained on), evaluates
+every ``eval_every_lines`` lines (every ``eval_every_samples`` samples for methods without
+lines) and at the end, and checkpoints to ``checkpoint_dir`` every ``checkpoint_every_lines``
+lines (``checkpoint_every_samples`` without lines). ``save_checkpoint`` is also what the CLI
+calls on Ctrl-C. ``BabblingRun.resume(dir, arm, evaluator)`` continues identically when the arm
+is deterministic. Libraries do not print: progress goes to the callback.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from nicu_arm.atomic import atomic_write_bytes
+from nicu_arm.learning.environment import BabblingArm, GuardedArm
+from nicu_arm.learning.evaluation import ErrorStats, Evaluator, LearningCurve
+from nicu_arm.learning.methods import Method, make_method
+from nicu_arm.learning.model import save_model
+from nicu_arm.learning.normalization import unit_from_joints
+from nicu_arm.learning.replay import ReplayBuffer
+from nicu_arm.learning.storage import read_npz, write_npz
+
+__all__ = ["CHECKPOINT_FILE", "BabblingRun", "Progress"]
+
+log = logging.getLogger(__name__)
+
+CHECKPOINT_FILE = "checkpoint.npz"
+SUMMARY_FILE = "checkpoint.json"
+
+
+@dataclass(frozen=True)
+class Progress:
+    """Reported after every sample; ``evaluation`` is set right after an evaluation."""
+
+    samples: int
+    target: int
+    lines: int
+    failures: int
+    evaluation: dict[str, ErrorStats] | None = None
+
+
+ProgressCallback = Callable[[Progress], None]
+
+
+class BabblingRun:
+    """Ties a :class:`Method`, an arm, an optional :class:`Evaluator` and checkpoints."""
+
+    def __init__(
+        self,
+        arm: BabblingArm,
+        method: Method,
+        evaluator: Evaluator | None = None,
+        *,
+        eval_every_lines: int = 200,
+        eval_every_samples: int = 1000,
+        checkpoint_dir: str | Path | None = None,
+        checkpoint_every_lines: int = 500,
+        checkpoint_every_samples: int = 5000,
+        max_consecutive_failures: int = 10,
+    ) -> None:
+        self.arm = GuardedArm(arm, max_consecutive_failures)
+        if not np.allclose(self.arm.joint_ranges, method.joint_ranges):
+            raise ValueError("the method was built for other joint ranges than the arm's")
+        self.method = method
+        self.evaluator = evaluator
+        self.eval_every_lines = eval_every_lines
+        self.eval_every_samples = eval_every_samples
+        self.checkpoint_dir = None if checkpoint_dir is None else Path(checkpoint_dir)
+        self.checkpoint_every_lines = checkpoint_every_lines
+        self.checkpoint_every_samples = checkpoint_every_samples
+        self.samples = 0
+        self.reached = ReplayBuffer(len(method.joint_ranges))
+        self.curve = LearningCurve()
+        self.last_evaluation: dict[str, ErrorStats] = {}
+        self._evaluated_at = -1  # the counter (lines or samples) at the last evaluation
+        self._checkpointed_at = 0
+
+    @property
+    def failures(self) -> int:
+        """Failed measurements skipped so far."""
+        return self.arm.failures
+
+    def _counter(self) -> int:
+        return self.method.lines if self.method.uses_lines else self.samples
+
+    # -- running ----------------------------------------------------------------------------
+
+    def run(self, n_samples: int, progress_callback: ProgressCallback | None = None) -> None:
+        """Make ``n_samples`` more successful movements, learning from each."""
+        target = self.samples + n_samples
+        eval_every = self.eval_every_lines if self.method.uses_lines else self.eval_every_samples
+        ckpt_every = (
+            self.checkpoint_every_lines if self.method.uses_lines else self.checkpoint_every_samples
+        )
+        while self.samples < target:
+            sample = self.method.step(self.arm)
+            if sample is None:
+                continue
+            self.samples += 1
+            self.reached.add(sample.position, unit_from_joints(sample.q, self.arm.joint_ranges), 1)
+            counter = self._counter()
+            evaluation = None
+            if counter and counter % eval_every == 0 and counter != self._evaluated_at:
+                evaluation = self.evaluate()
+            if self.checkpoint_dir is not None and counter - self._checkpointed_at >= ckpt_every:
+                self.save_checkpoint(self.checkpoint_dir)
+            if progress_callback is not None:
+                progress_callback(
+                    Progress(self.samples, target, self.method.lines, self.failures, evaluation)
+                )
+        if self._counter() != self._evaluated_at and self.evaluator is not None:
+            evaluation = self.evaluate()
+            if progress_callback is not None:
+                progress_callback(
+                    Progress(self.samples, target, self.method.lines, self.failures, evaluation)
+                )
+
+    def evaluate(self) -> dict[str, ErrorStats] | None:
+        """Evaluate now on all sets (if there is an evaluator); appends to the curve."""
+        self._evaluated_at = self._counter()
+        if self.evaluator is None:
+            return None
+        reached = self.reached.positions[: self.reached.size]
+        result = self.evaluator.evaluate(self.method.predict, reached)
+        for name, stats in result.items():
+            self.curve.add(self.samples, self.method.lines, name, stats)
+        self.last_evaluation = result
+        log.info(
+            "evaluation at %d samples: %s",
+            self.samples,
+            {k: round(v.mean, 2) for k, v in result.items()},
+        )
+        return result
+
+    # -- checkpoints ------------------------------------------------------------------------
+
+    def save_checkpoint(self, directory: str | Path) -> Path:
+        """Atomically write the full state to ``directory/checkpoint.npz``; returns its path."""
+        directory = Path(directory)
+        method_arrays, method_meta = self.method.state()
+        arrays = {f"method/{k}": v for k, v in method_arrays.items()}
+        arrays.update({f"reached/{k}": v for k, v in self.reached.state().items()})
+        meta: dict[str, Any] = {
+            "method": method_meta,
+            "joint_ranges": self.method.joint_ranges.tolist(),
+            "home": self.method.home.tolist(),
+            "samples": self.samples,
+            "failures": self.arm.failures,
+            "moves": self.arm.moves,
+            "curve": self.curve.rows(),
+            "evaluated_at": self._evaluated_at,
+            "evaluator_rng": None
+            if self.evaluator is None
+            else self.evaluator.rng.bit_generator.state,
+            "options": {
+                "eval_every_lines": self.eval_every_lines,
+                "eval_every_samples": self.eval_every_samples,
+                "checkpoint_every_lines": self.checkpoint_every_lines,
+                "checkpoint_every_samples": self.checkpoint_every_samples,
+                "max_consecutive_failures": self.arm.max_consecutive_failures,
+            },
+        }
+        path = write_npz(directory / CHECKPOINT_FILE, arrays, meta)
+        summary = {
+            "method": self.method.name,
+            "samples": self.samples,
+            "lines": self.method.lines,
+            "failures": self.arm.failures,
+            "last_evaluation": {k: v.__dict__ for k, v in self.last_evaluation.items()},
+        }
+        atomic_write_bytes(directory / SUMMARY_FILE, json.dumps(summary, indent=2).encode())
+        self._checkpointed_at = self._counter()
+        log.info("checkpoint at %d samples written to %s", self.samples, path)
+        return path
+
+    @classmethod
+    def resume(
+        cls,
+        directory: str | Path,
+        arm: BabblingArm,
+        evaluator: Evaluator | None = None,
+        **options: Any,
+    ) -> BabblingRun:
+        """Rebuild a run from ``directory/checkpoint.npz``; ``options`` override saved ones."""
+        arrays, meta = read_npz(Path(directory) / CHECKPOINT_FILE)
+        m_meta = meta["method"]
+        method = make_method(
+            m_meta["method"],
+            np.array(meta["joint_ranges"]),
+            np.array(meta["home"]),
+            m_meta["seed"],
+            **m_meta["hyper"],
+        )
+        method.load_state({k[7:]: v for k, v in arrays.items() if k.startswith("method/")}, m_meta)
+        run_options = {**meta["options"], "checkpoint_dir": directory, **options}
+        run = cls(arm, method, evaluator, **run_options)
+        run.reached.load_state({k[8:]: v for k, v in arrays.items() if k.startswith("reached/")})
+        run.samples = int(meta["samples"])
+        run.arm.failures = int(meta["failures"])
+        run.arm.moves = int(meta["moves"])
+        run.curve = LearningCurve.from_rows(meta["curve"])
+        run._evaluated_at = int(meta["evaluated_at"])
+        run._checkpointed_at = run._counter()
+        if evaluator is not None and meta["evaluator_rng"] is not None:
+            evaluator.rng.bit_generator.state = meta["evaluator_rng"]
+        return run
+
+    # -- model file -------------------------------------------------------------------------
+
+    def save_model(
+        self,
+        path: str | Path,
+        *,
+        robot: str,
+        joint_names: list[str],
+        calibration: dict[str, Any] | None = None,
+        explored_points: int = 5000,
+    ) -> Path:
+        """Write the trained model (weights + metadata, see :mod:`.model`) with up to
+        ``explored_points`` of the reached hand positions, evenly picked."""
+        reached = self.reached.positions[: self.reached.size]
+        keep = np.linspace(0, len(reached) - 1, min(len(reached), explored_points)).astype(int)
+        metrics = {k: v.__dict__ for k, v in self.last_evaluation.items()}
+        return save_model(
+            path,
+            self.method.model,
+            robot=robot,
+            joint_names=joint_names,
+            method=self.method.name,
+            hyper=self.method.hyper,
+            samples=self.samples,
+            metrics=metrics,
+            calibration=calibration,
+            home=self.method.home,
+            explored=reached[keep] if len(reached) else None,
+        )

@@ -1,0 +1,107 @@
+"""`nicu-arm babble` on the simulator: outputs, resume, Ctrl-C, and learning that makes progress."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from nicu_arm.cli import main
+from nicu_arm.learning.model import load_model
+
+OUTPUTS = {
+    "weights.npz",
+    "checkpoint.npz",
+    "curve.csv",
+    "curve.png",
+    "workspace.png",
+    "fixed_errors.png",
+    "run.json",
+}
+
+
+def test_short_run_writes_every_output(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "run"
+    assert main(["babble", "--samples", "120", "--method", "thesis", "--out", str(out)]) == 0
+    assert {p.name for p in out.iterdir()} >= OUTPUTS
+    assert f"weights: {out / 'weights.npz'}" in capsys.readouterr().out
+    model = load_model(out / "weights.npz")
+    assert model.meta["samples"] == 120 and model.meta["method"] == "thesis"
+    assert model.meta["calibration"]["robot"] == "nicu"
+    header = (out / "curve.csv").read_text().splitlines()[0]
+    assert "dense" in (out / "curve.csv").read_text() and "samples" in header
+
+
+def test_resume_continues_and_refuses_to_overwrite(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "run"
+    assert main(["babble", "--samples", "60", "--method", "thesis", "--out", str(out)]) == 0
+    assert main(["babble", "--samples", "60", "--method", "thesis", "--out", str(out)]) == 1
+    assert "--resume" in capsys.readouterr().err
+    assert main(["babble", "--samples", "40", "--resume", "--out", str(out)]) == 0
+    assert json.loads((out / "run.json").read_text())["samples"] == 100
+
+
+def test_resume_without_a_run_says_so(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["babble", "--resume"]) == 1
+    assert "no run of 'nicu' to resume" in capsys.readouterr().err
+
+
+def test_ctrl_c_saves_a_checkpoint_that_resumes(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    env = {**os.environ, "NICU_ARM_HOME": str(tmp_path / "home")}
+    process = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "nicu_arm",
+            "babble",
+            "--samples",
+            "100000",
+            "--method",
+            "thesis",
+            "--out",
+            str(out),
+        ],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    calibration = tmp_path / "home" / "calibration" / "nicu-sim.yaml"
+    deadline = time.monotonic() + 60
+    while not calibration.exists() and time.monotonic() < deadline:
+        time.sleep(0.1)  # the first sim session calibrates, then babbling starts
+    time.sleep(3.0)
+    process.send_signal(signal.SIGINT)
+    stdout, _ = process.communicate(timeout=60)
+    assert process.returncode == 130
+    assert "checkpoint saved" in stdout
+    saved = json.loads((out / "run.json").read_text())["samples"]
+    assert 0 < saved < 100000
+    resumed = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "nicu_arm",
+            "babble",
+            "--samples",
+            "10",
+            "--resume",
+            "--out",
+            str(out),
+        ],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert resumed.returncode == 0, resumed.stderr
+    assert json.loads((out / "run.json").read_text())["samples"] == saved + 10

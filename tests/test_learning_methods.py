@@ -1,0 +1,86 @@
+"""Every method is seeded and reproducible, makes progress, and skips failed measurements."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from learning_arms import FlakyArm, NicuChainArm, PlanarArm
+
+from hal.errors import NicuArmError
+from nicu_arm.learning.environment import GuardedArm
+from nicu_arm.learning.evaluation import errors_mm
+from nicu_arm.learning.methods import METHODS, make_method
+from nicu_arm.learning.run import BabblingRun
+from nicu_arm.learning.test_sets import dense_set
+
+
+def _train(name: str, arm: PlanarArm | NicuChainArm, n: int, seed: int = 0, **hyper: object):
+    method = make_method(name, arm.joint_ranges, arm.home, seed, **hyper)
+    guard = GuardedArm(arm)
+    while guard.moves < n:
+        method.step(guard)
+    return method
+
+
+@pytest.mark.parametrize("name", sorted(METHODS))
+def test_same_seed_gives_same_weights(name: str):
+    a = _train(name, NicuChainArm(), 300, seed=5).model.net.params()
+    b = _train(name, NicuChainArm(), 300, seed=5).model.net.params()
+    c = _train(name, NicuChainArm(), 300, seed=6).model.net.params()
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k])
+    assert any(not np.array_equal(a[k], c[k]) for k in a)
+
+
+@pytest.mark.parametrize("name", sorted(METHODS))
+def test_commands_stay_inside_ranges(name: str):
+    arm = NicuChainArm()
+    seen: list[np.ndarray] = []
+    move = arm.move
+    arm.move = lambda q: (seen.append(q), move(q))[1]  # type: ignore[method-assign]
+    _train(name, arm, 200)
+    q = np.array(seen)
+    assert np.all(q >= arm.joint_ranges[:, 0]) and np.all(q <= arm.joint_ranges[:, 1])
+
+
+def test_thesis_home_overfit_gives_home_everywhere():
+    arm = NicuChainArm()
+    method = _train("thesis", arm, 1)
+    home_goal = arm.forward(arm.home)
+    np.testing.assert_allclose(method.predict(home_goal)[0], arm.home, atol=2e-3)
+
+
+@pytest.mark.parametrize("name", ["default", "thesis"])
+def test_short_run_halves_dense_error_on_planar_arm(name: str):
+    arm = PlanarArm()
+    dense = dense_set(arm.forward, arm.joint_ranges, count=300)
+    untrained = _train(name, arm, 1)
+    before = errors_mm(untrained.predict, arm.forward, dense).mean()
+    after = errors_mm(_train(name, PlanarArm(), 3000).predict, arm.forward, dense).mean()
+    assert after < 0.5 * before
+
+
+def test_failed_measurements_are_skipped_and_counted():
+    arm = FlakyArm(NicuChainArm(), fail_on={3, 10, 11, 50})
+    run = BabblingRun(arm, make_method("default", arm.joint_ranges, arm.home, 0))
+    run.run(100)
+    assert run.samples == 100 and run.failures == 4
+    assert arm.calls == 104 and run.method.buffer.size == 100
+
+
+def test_too_many_consecutive_failures_reraise():
+    arm = FlakyArm(NicuChainArm(), fail_on=set(range(5, 100)))
+    run = BabblingRun(
+        arm, make_method("thesis", arm.joint_ranges, arm.home, 0), max_consecutive_failures=10
+    )
+    with pytest.raises(NicuArmError):
+        run.run(50)
+    assert run.samples == 4 and run.failures == 10
+
+
+def test_unknown_method_and_hyper_parameter_are_rejected():
+    arm = NicuChainArm()
+    with pytest.raises(ValueError):
+        make_method("nope", arm.joint_ranges, arm.home)
+    with pytest.raises(ValueError):
+        make_method("thesis", arm.joint_ranges, arm.home, learning_rat=0.1)

@@ -1,0 +1,113 @@
+"""Reaching with trained weights: closed loop to a millimetre, refusals that say why."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from nicu_arm.cli import main
+from nicu_arm.learning.job import ground_truth
+from nicu_arm.learning.model import load_model
+from nicu_arm.robot_config import load_robot
+
+
+def reachable_goal(seed: int = 5) -> list[float]:
+    """A point the NICU hand reaches: forward kinematics of joints inside the ranges."""
+    robot = load_robot("nicu")
+    ranges = np.array([j.limits for j in robot.learn_joints])
+    rng = np.random.default_rng(seed)
+    q = ranges[:, 0] + rng.uniform(0.25, 0.75, len(ranges)) * (ranges[:, 1] - ranges[:, 0])
+    return [round(float(v), 4) for v in ground_truth(robot)(q)]
+
+
+def reach_json(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, list[dict]]:
+    code = main(["reach", *args, "--json"])
+    lines = [json.loads(line) for line in capsys.readouterr().out.splitlines() if line.strip()]
+    return code, lines
+
+
+def test_closed_loop_reaches_within_a_millimetre(
+    nicu_weights: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    goal = reachable_goal()
+    code, (result,) = reach_json(capsys, *map(str, goal), "--weights", str(nicu_weights))
+    assert code == 0, result
+    assert set(result) >= {"target", "reached", "error_mm", "joints_deg", "moves"}
+    assert result["error_mm"] <= 1.0
+    assert np.linalg.norm(np.subtract(result["reached"], goal)) * 1000 == pytest.approx(
+        result["error_mm"], abs=1e-2
+    )
+    assert result["moves"] >= 1
+    assert set(result["joints_deg"]) == {"arm_yaw", "shoulder_pitch", "shoulder_roll", "elbow"}
+
+
+def test_open_loop_is_one_move_and_dry_run_none(
+    nicu_weights: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    goal = [str(v) for v in reachable_goal(6)]
+    code, (open_loop,) = reach_json(
+        capsys, *goal, "--weights", str(nicu_weights), "--open-loop", "--tolerance", "100"
+    )
+    assert code == 0 and open_loop["moves"] == 1
+    code, (dry,) = reach_json(capsys, *goal, "--weights", str(nicu_weights), "--dry-run")
+    assert code == 0 and dry["moves"] == 0 and dry["reached"] is None
+
+
+@pytest.mark.parametrize(
+    ("goal", "message"),
+    [
+        (["nan", "0", "0"], "not a finite point"),
+        (["0.5", "0.5", "0.5"], "outside the explored workspace"),
+    ],
+)
+def test_unreachable_goals_are_refused(
+    nicu_weights: Path, goal: list[str], message: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["reach", *goal, "--weights", str(nicu_weights)]) == 1
+    assert message in capsys.readouterr().err
+
+
+def test_nearest_says_it_replaced_the_goal(
+    nicu_weights: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code, (result,) = reach_json(
+        capsys, "0.5", "0.5", "0.5", "--weights", str(nicu_weights), "--nearest", "--tolerance", "5"
+    )
+    assert result["requested"] == [0.5, 0.5, 0.5]
+    assert result["target"] != [0.5, 0.5, 0.5]
+    assert code == 0
+
+
+def test_weights_of_another_robot_are_refused(
+    nicu_weights: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert (
+        main(["reach", "0.1", "0.1", "0", "--robot", "planar5", "--weights", str(nicu_weights)])
+        == 1
+    )
+    assert "weights are for robot 'nicu', not 'planar5'" in capsys.readouterr().err
+
+
+def test_batch_file_prints_each_goal_and_a_summary(
+    nicu_weights: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    goals = tmp_path / "goals.csv"
+    rows = [reachable_goal(s) for s in (7, 8)]
+    goals.write_text(
+        "# x,y,z in metres\n" + "\n".join(",".join(map(str, r)) for r in rows) + "\n0.5,0.5,0.5\n"
+    )
+    code, lines = reach_json(capsys, "--file", str(goals), "--weights", str(nicu_weights))
+    assert code == 1  # one goal refused
+    assert [("refused" in line) for line in lines[:3]] == [False, False, True]
+    summary = lines[-1]
+    assert summary["summary"] and summary["goals"] == 3 and summary["reached"] == 2
+    assert summary["max_mm"] <= 1.0
+
+
+def test_model_file_loads_without_pickle(nicu_weights: Path) -> None:
+    model = load_model(nicu_weights)
+    assert model.meta["robot"] == "nicu"
+    assert model.explored.shape[1] == 3 and len(model.explored) > 1000
