@@ -70,17 +70,15 @@ class VirtualPortHandler(PortHandler):  # type: ignore[misc]
         if not self.is_open:
             self._let_time_pass(length)  # so the SDK's timeout still elapses
             return b""
-        data = self.bus.read(length)
-        if len(data) < length:
-            self._let_time_pass(length - len(data))
-            data += self.bus.read(length - len(data))
-        return data
+        if self.bus.available() < length:
+            self._let_time_pass(length)
+        return self.bus.read(length)
 
     def getCurrentTime(self) -> float:  # noqa: N802 (SDK API)
         return self.bus.now * 1000.0
 
     def _let_time_pass(self, wanted: int) -> None:
-        """Advance the clock until ``wanted`` more reply bytes have arrived (or all that are in
+        """Advance the clock until ``wanted`` unread reply bytes have arrived (or all that are in
         flight), but never past the packet timeout."""
         now = self.bus.now
         deadline = (self.packet_start_time + self.packet_timeout) / 1000.0 + _TIMEOUT_MARGIN
@@ -88,7 +86,7 @@ class VirtualPortHandler(PortHandler):  # type: ignore[misc]
         target = deadline if arrival is None else min(arrival, deadline)
         if target <= now:
             target = now + byte_time(self.baudrate)
-        self.bus.wait(target - now)
+        self.bus.elapse(target - now)
 
 
 def _open_failure(path: str, error: OSError) -> NotConnectedError:

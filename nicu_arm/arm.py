@@ -45,6 +45,14 @@ _STATE_REGISTERS = (
     "moving",
 )
 
+_RPM_TO_RAD_S = 2 * math.pi / 60
+_SETTLE_QUANTILE = 0.8
+"""Fraction of moves whose first poll after the initial wait should already find them stopped."""
+_SETTLE_STEP_S = 0.002
+"""Step (s) of the settle-margin tracker (see :meth:`Arm._initial_wait`)."""
+_MAX_FIRST_WAIT_FRACTION = 0.1
+"""The first poll comes at most this fraction of the load trip time into a move."""
+
 
 class HandSensor(Protocol):
     """Senses the hand position (metres, robot base frame) given the measured joint angles."""
@@ -87,6 +95,12 @@ class Arm:
 
     ``wait(seconds)`` lets time pass between polls: ``time.sleep`` on hardware, the virtual bus'
     clock on the simulator. ``moving_speed`` is the Moving Speed register used for moves.
+
+    Settling: after a waypoint's goals are sent, the arm first waits the time the longest joint
+    travel takes at the Moving Speed cap plus a margin it learns from the moves so far (most
+    moves are then found stopped at the first poll; capped at a tenth of the watchdog's load trip
+    time, so the watchdog still sees readings early in a move), then polls every
+    ``poll_interval`` seconds until no servo reports Moving.
     """
 
     def __init__(
@@ -114,6 +128,17 @@ class Arm:
         self._servos: list[MXServo] = [driver_for(j.model)(bus, j.servo_id) for j in robot.joints]
         self._joint_calibrations = [calibration.joint(j.name) for j in robot.joints]
         self._torque_on = False
+        self._speed_caps = np.array([self._speed_cap(servo) for servo in self._servos])
+        self._settle_margin = 0.0  # s, learned: see _initial_wait
+        self._state_request = {s.servo_id: (s.table, _STATE_REGISTERS) for s in self._servos}
+
+    def _speed_cap(self, servo: MXServo) -> float:
+        """Joint speed (rad/s) the Moving Speed register allows on ``servo``."""
+        physics = servo.table.physical
+        no_load = physics.no_load_speed_rpm * _RPM_TO_RAD_S
+        units = self._moving_speed & 0x3FF
+        return no_load if units == 0 else min(units * physics.speed_unit_rpm * _RPM_TO_RAD_S,
+                                              no_load)
 
     # -- life cycle --------------------------------------------------------------------------
 
@@ -165,9 +190,7 @@ class Arm:
 
     def _read_state(self) -> tuple[np.ndarray, list[ServoReading], bool]:
         """Joint angles (radians), watchdog readings, and whether any servo is moving."""
-        values = self.bus.bulk_read(
-            {s.servo_id: (s.table, _STATE_REGISTERS) for s in self._servos}
-        )
+        values = self.bus.bulk_read(self._state_request)
         joints = np.empty(len(self._servos))
         readings = []
         moving = False
@@ -220,13 +243,36 @@ class Arm:
         if cut_torque:
             self.close()
 
-    def _settle(self, timeout: float, watchdog: Watchdog) -> np.ndarray:
-        """Poll until no servo moves; the watchdog checks every reading. Returns the joints."""
-        waited = 0.0
+    def _initial_wait(self, travel: float) -> float:
+        """Seconds to wait before the first poll of a move whose longest joint travel takes
+        ``travel`` seconds at the speed cap: that plus the learned settle margin, capped."""
+        cap = max(self._poll_interval, _MAX_FIRST_WAIT_FRACTION * self.robot.safety.load_trip_time)
+        return min(travel + self._settle_margin, cap)
+
+    def _learn_margin(self, first_poll_stopped: bool) -> None:
+        """Track the margin at which a fraction :data:`_SETTLE_QUANTILE` of moves is stopped at
+        the first poll (a stochastic quantile estimate: down a little on success, up on a miss)."""
+        if first_poll_stopped:
+            self._settle_margin -= _SETTLE_STEP_S * (1 - _SETTLE_QUANTILE)
+        else:
+            self._settle_margin += _SETTLE_STEP_S * _SETTLE_QUANTILE
+        cap = _MAX_FIRST_WAIT_FRACTION * self.robot.safety.load_trip_time
+        self._settle_margin = min(max(self._settle_margin, 0.0), cap)
+
+    def _settle(self, timeout: float, watchdog: Watchdog, travel: float = 0.0) -> np.ndarray:
+        """Wait for the move (see the class docstring), then poll until no servo moves; the
+        watchdog checks every reading. Returns the joints. ``travel`` (s): the longest joint
+        travel at the speed cap."""
+        waited = self._initial_wait(travel)
+        if waited > 0:
+            self._wait(waited)
+        polls = 0
         while True:
             joints, readings, moving = self._read_state()
+            polls += 1
             watchdog.check(readings, waited)
             if not moving:
+                self._learn_margin(polls == 1)
                 return joints
             if waited >= timeout:
                 raise MoveTimeoutError(
@@ -268,9 +314,11 @@ class Arm:
         if not self._torque_on:
             self.torque_on()
         try:
+            joints = present
             for waypoint in waypoints:
                 self._send_goal(waypoint)
-                joints = self._settle(timeout, self.policy.watchdog())
+                travel = float(np.max(np.abs(waypoint - joints) / self._speed_caps))
+                joints = self._settle(timeout, self.policy.watchdog(), travel)
         except WatchdogError as error:
             self._stop(cut_torque=error.torque_cut)
             raise

@@ -84,3 +84,15 @@ def test_unknown_method_and_hyper_parameter_are_rejected():
         make_method("nope", arm.joint_ranges, arm.home)
     with pytest.raises(ValueError):
         make_method("thesis", arm.joint_ranges, arm.home, learning_rat=0.1)
+
+
+def test_default_makes_bounded_joint_steps_along_paths():
+    arm = NicuChainArm()
+    seen: list[np.ndarray] = []
+    move = arm.move
+    arm.move = lambda q: (seen.append(q), move(q))[1]  # type: ignore[method-assign]
+    method = _train("default", arm, 1000)
+    steps = np.abs(np.diff(np.array(seen), axis=0)).max(axis=1)
+    assert steps.max() <= method.hyper["max_joint_step"] + 1e-12
+    assert steps.mean() > 0.5 * method.hyper["max_joint_step"]  # it does move
+    assert method.lines > 10 and method.goals.size > 0  # paths end; goal paths are made

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import os
 import stat
+import time
 from collections.abc import Iterator
 
 import pytest
-from dynamixel_sdk import COMM_SUCCESS, GroupBulkRead, PacketHandler, PortHandler
+from dynamixel_sdk import COMM_RX_TIMEOUT, COMM_SUCCESS, GroupBulkRead, PacketHandler, PortHandler
 
 from hal.ports import open_port
 from hal.virtual import PtyServer, VirtualBus, VirtualServo
@@ -61,3 +62,27 @@ def test_path_needs_start() -> None:
     server = PtyServer(VirtualBus([]))
     with pytest.raises(RuntimeError, match="start"):
         _ = server.path
+
+
+def test_lockstep_holds_a_late_reply_past_the_sdk_timeout() -> None:
+    """A ``late=`` reply (50 ms after its due time) is not written at once: the SDK times out,
+    as it would on a real bus; the bytes come when the client has waited that long."""
+    from hal.virtual.faults import FaultInjector, parse_fault_spec
+
+    bus = VirtualBus([VirtualServo("MX-64", servo_id=1, baudrate=BAUD)])
+    injector = FaultInjector(parse_fault_spec("late=1"))
+    injector.install(bus)
+    with PtyServer(bus, baudrate=BAUD) as server:
+        port = open_port(server.path, BAUD)
+        try:
+            assert ph.read1ByteTxRx(port, 1, LED)[1] == COMM_RX_TIMEOUT
+            deadline = time.monotonic() + 2.0
+            while port.getBytesAvailable() < 7 and time.monotonic() < deadline:
+                time.sleep(0.01)
+            assert port.getBytesAvailable() == 7  # FF FF 01 03 00 LED CHK, late but delivered
+            with server.lock:
+                bus.reply_filter = None
+            assert ph.read1ByteTxRx(port, 1, LED) == (0, COMM_SUCCESS, 0)  # clears it first
+        finally:
+            port.closePort()
+    assert injector.counts["late"] == 1

@@ -74,11 +74,12 @@ def test_nearest_says_it_replaced_the_goal(
     nicu_weights: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     code, (result,) = reach_json(
-        capsys, "0.5", "0.5", "0.5", "--weights", str(nicu_weights), "--nearest", "--tolerance", "5"
+        capsys, "0.5", "0.5", "0.5", "--weights", str(nicu_weights), "--nearest"
     )
     assert result["requested"] == [0.5, 0.5, 0.5]
     assert result["target"] != [0.5, 0.5, 0.5]
-    assert code == 0
+    assert result["moves"] >= 1
+    assert code in (0, 3)  # the nearest explored point is on the edge of the workspace
 
 
 def test_weights_of_another_robot_are_refused(

@@ -207,6 +207,12 @@ def bench_one(
             arm.close()
 
 
+def _median(values: list[float]) -> float:
+    """Median of the finite values; NaN if there are none."""
+    finite = [v for v in values if np.isfinite(v)]
+    return float(np.median(finite)) if finite else float("nan")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the benchmark and print the table."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -240,17 +246,21 @@ def main(argv: list[str] | None = None) -> int:
         rows = [r for r in results if r["method"] == method]
         cells = ""
         for n in budgets:
-            cells += f" | {np.nanmedian([r['dense'][n] for r in rows]):9.2f}mm"
-            cells += f" | {np.nanmedian([r['fixed'][n] for r in rows]):9.2f}mm"
-        last = budgets[-1]
-        step = np.nanmedian([r["step_deg"][last] for r in rows])
-        per10k = np.nanmedian([r["seconds"][last] for r in rows]) * 1e4 / last
+            cells += f" | {_median([r['dense'][n] for r in rows]):9.2f}mm"
+            cells += f" | {_median([r['fixed'][n] for r in rows]):9.2f}mm"
+        # rates over each run's last completed budget (a run may stop early on an arm error)
+        done = [
+            (r, max((n for n in budgets if np.isfinite(r["seconds"][n])), default=0)) for r in rows
+        ]
+        done = [(r, n) for r, n in done if n]
+        step = _median([r["step_deg"][n] for r, n in done])
+        per10k = _median([r["seconds"][n] * 1e4 / n for r, n in done])
         sim_cells = ""
         if sim:
-            sim_per = np.nanmedian([r["sim_seconds"][last] for r in rows]) / last
-            wall_ms = np.nanmedian([r["seconds"][last] for r in rows]) * 1e3 / last
+            sim_per = _median([r["sim_seconds"][n] / n for r, n in done])
+            wall_ms = _median([r["seconds"][n] * 1e3 / n for r, n in done])
             sim_cells = f" | {sim_per:9.3f} | {wall_ms:11.1f}"
-        lines = np.nanmedian([r["lines"][last] for r in rows])
+        lines = _median([r["lines"][budgets[-1]] for r in rows])
         failures = sum(r["failures"] for r in rows)
         print(
             f"{method:8}{cells} | {step:5.2f} | {per10k:5.1f}{sim_cells} | {lines:.0f} | {failures}"

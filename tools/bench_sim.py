@@ -3,10 +3,14 @@
 A babbling sample: change the four learned joints' goals by a small random step, let the arm move
 until every servo has stopped, read the joints and the hand position. Measured
 
-(a) ``protocol``: through the whole stack, as the learner will run it: ``hal.bus.Bus`` on the real
-    ``dynamixel_sdk`` -> ``VirtualPortHandler`` -> ``VirtualBus`` -> ``VirtualServo`` ->
-    ``PyBulletWorld``. SYNC_WRITE of Goal Position, then BULK_READ of Present Position and
-    Moving every ``--poll-ms`` of simulated time until no servo moves, then the hand position;
+(a) ``protocol``: through the whole stack, exactly as the learner runs it:
+    ``nicu_arm.backends.open_session(load_robot("nicu"), "sim")`` and ``session.arm.move(target,
+    limits="saturate")``: safety (limits, step clamp, collision check, watchdog), calibration,
+    ``hal.bus.Bus`` on the real ``dynamixel_sdk`` -> ``VirtualPortHandler`` -> ``VirtualBus`` ->
+    ``VirtualServo`` -> ``PyBulletWorld``. A BULK_READ of the present joints, a SYNC_WRITE of Goal
+    Position, BULK_READs of Present Position .. Moving until no servo moves (see ``Arm._settle``),
+    then the hand position. The sim calibration is made in a temporary directory;
+    also reported: the tracking error (ticks) between target and measured joints after a move;
 (b) ``bypass``: the same physics with the protocol bypassed: ``PyBulletJoint.command`` and
     ``PyBulletWorld.advance`` directly, stepping until no shaft moves;
 (c) ``kinematic``: no dynamics: teleport the joints (``resetJointState``) and read the hand
@@ -14,14 +18,16 @@ until every servo has stopped, read the joints and the hand position. Measured
 
 The thesis' V-REP setup managed about 7 samples/s. Run from the repository root:
 
-    python -m tools.bench_sim [--samples 300] [--step-deg 1.0] [--poll-ms 4]
+    python -m tools.bench_sim [--samples 1000] [--step-deg 1.0]
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -115,49 +121,41 @@ def timed(samples: int, one: Callable[[], None]) -> tuple[float, float]:
     return samples / elapsed, elapsed
 
 
-def bench_protocol(
-    specs: list[JointSpec], samples: int, step_deg: float, poll_ms: float, torque_limit: int
-) -> tuple[float, float]:
-    from hal.bus import Bus
-    from hal.ports import VirtualPortHandler
-    from hal.virtual.bus import VirtualBus
-    from hal.virtual.servo import VirtualServo
+def bench_protocol(samples: int, step_deg: float) -> tuple[float, float, float, float]:
+    """(samples/s, seconds, mean and max tracking error in ticks) through ``Arm.move``."""
+    from nicu_arm.backends import open_session
+    from nicu_arm.robot_config import load_robot
 
-    world, joints = make_world(specs)
-    servos = [
-        VirtualServo(
-            s.table.model,
-            servo_id=s.servo_id,
-            baudrate=BAUDRATE,
-            joint=joints[s.name],
-            overrides={"return_delay_time": 0},
-        )
-        for s in specs
-    ]
-    vbus = VirtualBus(servos, world)
-    bus = Bus(VirtualPortHandler(vbus), BAUDRATE)
-    table = specs[0].table  # Goal Position etc. share addresses on MX-28 and MX-64
-    ids = {s.name: s.servo_id for s in specs}
-    bus.sync_write(table, "torque_limit", {i: torque_limit for i in ids.values()})
-    bus.sync_write(table, "goal_position", {s.servo_id: s.home_ticks for s in specs})
-    bus.sync_write(table, "torque_enable", {i: 1 for i in ids.values()})
-    vbus.wait(0.5)
-    walk = GoalWalk(specs, step_deg, seed=0)
-    request = {s.servo_id: (s.table, ("present_position", "moving")) for s in specs}
-    poll = poll_ms / 1000
+    robot = load_robot("nicu")
+    rng = np.random.default_rng(0)
+    learn = np.array([j.learn for j in robot.joints])
+    low = np.array([j.limits[0] for j in robot.joints])
+    high = np.array([j.limits[1] for j in robot.joints])
+    step = math.radians(step_deg)
+    saved = os.environ.get("NICU_ARM_HOME")
+    with tempfile.TemporaryDirectory() as home:
+        os.environ["NICU_ARM_HOME"] = home  # the sim calibration goes here, not into ~/.local
+        try:
+            with open_session(robot, "sim") as session:
+                arm = session.arm
+                target = np.array([robot.home[j.name] for j in robot.joints])
+                arm.move(target)
+                errors: list[float] = []
 
-    def one() -> None:
-        goals = walk.next()
-        bus.sync_write(table, "goal_position", {ids[n]: g for n, g in goals.items()})
-        while True:
-            vbus.wait(poll)
-            values = bus.bulk_read(request)
-            if not any(v["moving"] for v in values.values()):
-                break
-        world.link_position("r_hand")
+                def one() -> None:
+                    nonlocal target
+                    target = np.clip(target + learn * rng.uniform(-step, step, len(target)),
+                                     low, high)
+                    result = arm.move(target, limits="saturate")
+                    errors.append(float(np.max(np.abs(result.joints - target))))
 
-    with world:
-        return timed(samples, one)
+                rate, elapsed = timed(samples, one)
+        finally:
+            if saved is None:
+                os.environ.pop("NICU_ARM_HOME", None)
+            else:
+                os.environ["NICU_ARM_HOME"] = saved
+    return rate, elapsed, float(np.mean(errors)) / TICK, max(errors) / TICK
 
 
 def bench_bypass(
@@ -214,27 +212,24 @@ def bench_kinematic(specs: list[JointSpec], samples: int, step_deg: float) -> tu
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--samples", type=int, default=300)
+    parser.add_argument("--samples", type=int, default=1000)
     parser.add_argument("--step-deg", type=float, default=1.0, help="max goal change per joint")
-    parser.add_argument("--poll-ms", type=float, default=4.0, help="simulated time between polls")
-    parser.add_argument("--torque-limit", type=int, default=800, help="Torque Limit, 0-1023")
+    parser.add_argument(
+        "--torque-limit", type=int, default=800,
+        help="Torque Limit (0-1023) of loop (b); (a) uses the robot config's",
+    )
     args = parser.parse_args(argv)
     _, specs = load_nicu()
     print(
         f"NICU right arm, {args.samples} samples, goal steps up to ±{args.step_deg}° per learned "
         f"joint, Torque Limit {args.torque_limit}"
     )
-    try:
-        rate, elapsed = bench_protocol(
-            specs, args.samples, args.step_deg, args.poll_ms, args.torque_limit
-        )
-    except ImportError as error:
-        print(f"(a) full protocol path:    not run ({error})")
-    else:
-        print(
-            f"(a) full protocol path:    {rate:8.0f} samples/s  ({elapsed:.2f} s, "
-            f"poll every {args.poll_ms} ms simulated)"
-        )
+    rate, elapsed, mean_error, max_error = bench_protocol(args.samples, args.step_deg)
+    print(
+        f"(a) full protocol path:    {rate:8.0f} samples/s  ({elapsed:.2f} s; Arm.move on "
+        f"open_session(nicu, 'sim'); tracking error mean {mean_error:.2f}, max {max_error:.2f} "
+        "ticks)"
+    )
     rate, elapsed = bench_bypass(specs, args.samples, args.step_deg, args.torque_limit)
     print(f"(b) protocol bypassed:     {rate:8.0f} samples/s  ({elapsed:.2f} s)")
     rate, elapsed = bench_kinematic(specs, args.samples * 10, args.step_deg)

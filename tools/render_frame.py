@@ -1,7 +1,8 @@
 """Render the NICU in its home pose with the base frame's axes drawn: docs/base_frame.png.
 
 x (red) forward, y (green) to the robot's left, z (blue) up, from the URDF root link
-``base_link`` at the torso centre; each axis bar is 0.45 m long, so it shows outside the torso. Run from the repository root:
+``base_link`` at the torso centre; each axis bar is 0.45 m long, so it shows outside the torso.
+Run from the repository root:
 
     python tools/render_frame.py [--out docs/base_frame.png]
 """
@@ -31,7 +32,9 @@ def add_axis(world: PyBulletWorld, axis: int) -> None:
         p.GEOM_BOX, halfExtents=half, rgbaColor=COLOURS[axis], physicsClientId=world.client_id
     )
     p.createMultiBody(
-        baseMass=0.0, baseVisualShapeIndex=visual, basePosition=centre,
+        baseMass=0.0,
+        baseVisualShapeIndex=visual,
+        basePosition=centre,
         physicsClientId=world.client_id,
     )
 
@@ -45,8 +48,9 @@ def main() -> None:
         world.set_joint_angles({j.urdf_joint: robot.home[j.name] for j in robot.joints})
         for axis in range(3):
             add_axis(world, axis)
-        world.render(args.out, 800, 600, target=(0.05, -0.05, 0.1), distance=1.2, yaw=120.0,
-                     pitch=-20.0)
+        world.render(
+            args.out, 800, 600, target=(0.05, -0.05, 0.1), distance=1.2, yaw=120.0, pitch=-20.0
+        )
     print(f"wrote {args.out}")
 
 

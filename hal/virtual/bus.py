@@ -11,11 +11,21 @@ Timing model (all in simulated seconds, :attr:`VirtualBus.now`):
   Delay after the previous reply's last byte. Like the firmware, which waits to see the previous
   servo's status packet, the chain stops at the first listed servo that does not answer.
 - Servos see only bytes sent at their own baud rate (within 3 %); other bytes are lost to them.
-- The :class:`~hal.virtual.joint_model.World` is advanced with the clock, so a READ sees the shaft
-  where it is at the moment the READ is executed; after the World, every servo's firmware
-  (:meth:`~hal.virtual.servo.VirtualServo.advance`: overload, heat) is advanced by the same step.
+- The :class:`~hal.virtual.joint_model.World` and the servos' firmware follow the clock lazily:
+  bytes on the wire and the port waiting for them only move :attr:`VirtualBus.now`; the World,
+  then every servo's firmware (:meth:`~hal.virtual.servo.VirtualServo.advance`: overload, heat),
+  catch up by the whole time that has passed when something needs their state: before a packet is
+  executed (so a READ sees the shaft where it is at that moment, and a WRITE changes the drive at
+  that moment), at an explicit :meth:`VirtualBus.wait`, before a timed action, when a servo is
+  handed out by :meth:`VirtualBus.servo`, and when the World is read or changed from outside
+  (a :class:`~hal.virtual.physics.PyBulletWorld` calls back through ``before_access``). The World
+  steps in whole time steps, so it ends up where eager stepping would have put it; the firmware
+  is stepped at packets and waits (its resolution is the client's traffic, as before).
 - :meth:`VirtualBus.call_at` runs an action when the clock reaches a given time; the clock stops
   there (World and servos included) before it goes on, so timed faults happen on time.
+- Replies are kept as whole packets (start, byte period, bytes) rather than byte by byte; replies
+  that overlap on the wire (a fault delayed one into the next) are merged byte by byte in arrival
+  order, ties in scheduling order, as the per-byte queue did.
 
 Fault injection hooks in through :attr:`VirtualBus.reply_filter`: it sees every
 :class:`ScheduledReply` before it goes on the wire and returns it unchanged, a changed copy
@@ -24,10 +34,11 @@ Fault injection hooks in through :attr:`VirtualBus.reply_filter`: it sees every
 
 from __future__ import annotations
 
-import bisect
 import heapq
 import itertools
 import logging
+import math
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -73,6 +84,50 @@ class ScheduledReply:
 ReplyFilter = Callable[[ScheduledReply], ScheduledReply | None]
 
 
+class _InFlight:
+    """A reply on the wire: byte ``i`` of ``data`` arrives at ``start + (i + 1) * period``
+    (``period`` 0: a single byte arriving at ``start``); ``taken`` bytes have been read."""
+
+    __slots__ = ("data", "period", "start", "taken")
+
+    def __init__(self, start: float, period: float, data: bytes) -> None:
+        self.start = start
+        self.period = period
+        self.data = data
+        self.taken = 0
+
+    def arrival(self, index: int) -> float:
+        if self.period == 0.0:
+            return self.start
+        return self.start + (index + 1) * self.period
+
+    @property
+    def first(self) -> float:
+        """Arrival of the first unread byte."""
+        return self.arrival(self.taken)
+
+    @property
+    def last(self) -> float:
+        return self.arrival(len(self.data) - 1)
+
+    def arrived(self, moment: float) -> int:
+        """How many unread bytes have arrived by ``moment``."""
+        size, taken = len(self.data), self.taken
+        if self.period == 0.0:
+            return size - taken if self.start <= moment else 0
+        start, period = self.start, self.period
+        count = math.floor((moment - start) / period)  # bytes 0..count-1, up to rounding
+        count = min(max(count, taken), size)
+        while count > taken and start + count * period > moment:
+            count -= 1
+        while count < size and start + (count + 1) * period <= moment:
+            count += 1
+        return count - taken
+
+    def unread(self) -> list[tuple[float, bytes]]:
+        return [(self.arrival(i), self.data[i : i + 1]) for i in range(self.taken, len(self.data))]
+
+
 class VirtualBus:
     """Virtual servos sharing one bus, the clock they share, and the World that moves them."""
 
@@ -81,13 +136,15 @@ class VirtualBus:
         self.world = world
         self.reply_filter: ReplyFilter | None = None
         self._now = 0.0
+        self._synced = 0.0  # simulated time the World and the servos have been advanced to
         self._parser = InstructionParser()
         self._parser_baudrate: int | None = None
         self._fed = 0  # bytes fed to the parser so far
-        self._incoming: list[tuple[float, int, int]] = []  # (arrival s, sequence, byte)
-        self._sequence = 0
+        self._incoming: deque[_InFlight] = deque()  # in arrival order, see _queue
         self._timers: list[tuple[float, int, Callable[[], None]]] = []  # heap: (due s, n, action)
         self._timer_count = itertools.count()
+        if world is not None and hasattr(world, "before_access"):
+            world.before_access = self._sync
 
     @property
     def now(self) -> float:
@@ -95,7 +152,8 @@ class VirtualBus:
         return self._now
 
     def servo(self, servo_id: int) -> VirtualServo:
-        """The servo whose ID register is ``servo_id`` now."""
+        """The servo whose ID register is ``servo_id`` now (its firmware caught up to now)."""
+        self._sync()
         for candidate in self.servos:
             if candidate.servo_id == servo_id:
                 return candidate
@@ -103,6 +161,7 @@ class VirtualBus:
 
     def set_supply_voltage(self, volts: float) -> None:
         """Set the supply voltage (V) of every servo on the bus (they share the power lines)."""
+        self._sync()
         for servo in self.servos:
             servo.set_supply_voltage(volts)
 
@@ -112,6 +171,7 @@ class VirtualBus:
         Actions due at the same moment run in the order they were scheduled.
         """
         if moment <= self._now:
+            self._sync()
             action()
             return
         heapq.heappush(self._timers, (moment, next(self._timer_count), action))
@@ -130,28 +190,43 @@ class VirtualBus:
         self._fed += len(data)
         for parsed in self._parser.feed(bytes(data)):
             self._advance_to(start + max(parsed.end - base, 0) * seconds)
+            self._sync()
             self._deliver(parsed, baudrate)
         self._advance_to(start + len(data) * seconds)
 
     def read(self, max_bytes: int) -> bytes:
         """Up to ``max_bytes`` reply bytes that have arrived by ``now``, oldest first."""
-        count = 0
-        while (
-            count < min(max_bytes, len(self._incoming))
-            and self._incoming[count][0] <= self._now + _EPSILON
-        ):
-            count += 1
-        taken = bytes(entry[2] for entry in self._incoming[:count])
-        del self._incoming[:count]
-        return taken
+        moment = self._now + _EPSILON
+        incoming = self._incoming
+        chunks: list[bytes] = []
+        wanted = max_bytes
+        while wanted > 0 and incoming:
+            reply = incoming[0]
+            count = min(reply.arrived(moment), wanted)
+            if count <= 0:
+                break
+            chunks.append(reply.data[reply.taken : reply.taken + count])
+            reply.taken += count
+            wanted -= count
+            if reply.taken < len(reply.data):
+                break
+            incoming.popleft()
+        return b"".join(chunks)
 
     def available(self) -> int:
         """How many reply bytes have arrived and wait to be read."""
-        return bisect.bisect_right(self._incoming, (self._now + _EPSILON, 2**63, 0))
+        moment = self._now + _EPSILON
+        total = 0
+        for reply in self._incoming:
+            count = reply.arrived(moment)
+            total += count
+            if reply.taken + count < len(reply.data):
+                break
+        return total
 
     def clear(self) -> None:
         """Drop the reply bytes that have arrived (bytes still in flight stay)."""
-        del self._incoming[: self.available()]
+        self.read(self.available())
 
     def pending(self) -> bool:
         """Whether any reply byte is waiting to be read or still in flight."""
@@ -159,54 +234,72 @@ class VirtualBus:
 
     def next_arrival(self) -> float | None:
         """Simulated time (s) of the oldest unread reply byte, or None."""
-        return self._incoming[0][0] if self._incoming else None
+        return self._incoming[0].first if self._incoming else None
 
     def arrival_of(self, count: int) -> float | None:
         """Simulated time (s) by which ``count`` unread reply bytes will have arrived (or all
         of them, if fewer are in flight); None if none are."""
         if not self._incoming or count <= 0:
             return None
-        return self._incoming[min(count, len(self._incoming)) - 1][0]
+        for reply in self._incoming:
+            unread = len(reply.data) - reply.taken
+            if count <= unread:
+                return reply.arrival(reply.taken + count - 1)
+            count -= unread
+        return self._incoming[-1].last
 
     def wait(self, seconds: float) -> None:
         """Let ``seconds`` of simulated time pass (the World moves with it)."""
+        if seconds > 0:
+            self._advance_to(self._now + seconds)
+        self._sync()
+
+    def elapse(self, seconds: float) -> None:
+        """Let ``seconds`` of simulated time pass on the wire (a port waiting for reply bytes);
+        the World and the servos catch up when their state is next needed."""
         if seconds > 0:
             self._advance_to(self._now + seconds)
 
     # -- internals ---------------------------------------------------------------------------
 
     def _advance_to(self, moment: float) -> None:
-        while self._timers and self._timers[0][0] <= moment:
-            due, _, action = heapq.heappop(self._timers)
-            self._step_to(due)
+        timers = self._timers
+        while timers and timers[0][0] <= moment:
+            due, _, action = heapq.heappop(timers)
+            if due > self._now:
+                self._now = due
+            self._sync()
             action()
-        self._step_to(moment)
+        if moment > self._now:
+            self._now = moment
 
-    def _step_to(self, moment: float) -> None:
-        """Move the clock to ``moment``: the World first, then every servo's firmware."""
-        if moment <= self._now:
+    def _sync(self) -> None:
+        """Advance the World, then every servo's firmware, to ``now``."""
+        seconds = self._now - self._synced
+        if seconds <= 0:
             return
-        seconds = moment - self._now
+        self._synced = self._now
         if self.world is not None:
             self.world.advance(seconds)
-        self._now = moment
         for servo in self.servos:
             servo.advance(seconds)
 
     def _deliver(self, parsed: ParsedPacket, baudrate: int) -> None:
         target = parsed.packet.servo_id
         replies: dict[int, tuple[VirtualServo, int, bytes]] = {}
+        now = self._now
         for servo in self.servos:
-            servo_baud, servo_id = servo.baudrate, servo.servo_id
+            servo_baud = servo.baudrate
             if not baud_matches(servo_baud, baudrate):
                 continue
-            if target not in (servo_id, BROADCAST_ID):
+            servo_id = servo.servo_id
+            if target != servo_id and target != BROADCAST_ID:
                 continue
-            reply = servo.handle(parsed, self._now)
+            reply = servo.handle(parsed, now)
             if reply is not None:
                 replies.setdefault(servo_id, (servo, servo_baud, reply))
                 if target != BROADCAST_ID:
-                    self._schedule(servo_id, reply, self._now + servo.return_delay, servo_baud)
+                    self._schedule(servo_id, reply, now + servo.return_delay, servo_baud)
         if parsed.checksum_ok and target == BROADCAST_ID and parsed.packet.instruction == BULK_READ:
             self._schedule_bulk_read(parsed, replies)
 
@@ -222,16 +315,36 @@ class VirtualBus:
 
     def _schedule(self, servo_id: int, data: bytes, start: float, baudrate: int) -> float:
         """Queue a reply; returns when its last byte would arrive (before any filter)."""
-        scheduled = ScheduledReply(servo_id, data, start, byte_time(baudrate))
-        end = scheduled.end
+        seconds = byte_time(baudrate)
+        end = start + len(data) * seconds
         if self.reply_filter is not None:
-            filtered = self.reply_filter(scheduled)
+            filtered = self.reply_filter(ScheduledReply(servo_id, data, start, seconds))
             if filtered is None:
                 _log.debug("reply from servo %d dropped by the reply filter", servo_id)
                 return end
-            scheduled = filtered
-        for index, value in enumerate(scheduled.data):
-            arrival = scheduled.start + (index + 1) * scheduled.byte_seconds
-            bisect.insort(self._incoming, (arrival, self._sequence, value))
-            self._sequence += 1
+            data, start, seconds = filtered.data, filtered.start, filtered.byte_seconds
+        if data:
+            self._queue(_InFlight(start, seconds, bytes(data)))
         return end
+
+    def _queue(self, new: _InFlight) -> None:
+        """Put a reply in arrival order. Every byte of a queued reply sorts before every byte of
+        the next one (by arrival time; at equal times the earlier scheduled byte first). A reply
+        that overlaps queued ones is merged with them into single bytes."""
+        incoming = self._incoming
+        if not incoming or incoming[-1].last <= new.first:
+            incoming.append(new)
+            return
+        first, last = new.first, new.last
+        before = [r for r in incoming if r.last <= first]
+        after = [r for r in incoming if r.first > last]
+        overlapping = [r for r in incoming if r.last > first and r.first <= last]
+        if overlapping:
+            # stable sort: at equal arrival, bytes scheduled earlier (queued replies) first
+            merged = sorted(
+                [b for r in overlapping for b in r.unread()] + new.unread(), key=lambda b: b[0]
+            )
+            middle = [_InFlight(arrival, 0.0, byte) for arrival, byte in merged]
+        else:
+            middle = [new]
+        self._incoming = deque([*before, *middle, *after])

@@ -7,7 +7,7 @@ self-collision between links that are not parent and child (PyBullet's
 Each servo's output shaft becomes a :class:`PyBulletJoint` (a
 :class:`~hal.virtual.joint_model.JointModel`) through :meth:`PyBulletWorld.add_joint`.
 
-Time. The world steps PyBullet in whole steps of ``time_step`` seconds (2 ms by default). The bus
+Time. The world steps PyBullet in whole steps of ``time_step`` seconds (4 ms by default). The bus
 calls :meth:`PyBulletWorld.advance` with whatever simulated time has passed (0.1 ms of bus
 traffic, 50 ms of waiting); the world adds it up in integer nanoseconds and steps once per whole
 ``time_step`` accumulated, so the same sequence of calls always gives the same, bit-identical
@@ -39,7 +39,19 @@ runs free at ``u * no_load_speed``.
 - Speed side, which is what is simulated: the error closes at the rate
   ``lambda = no_load_speed * P / 256 * 4096 / (2*pi)`` (1/s, :func:`convergence_rate`), i.e.
   ``positionGain = min(1, lambda * time_step)``. For an MX-64 at P = 32, lambda = 537/s: at the
-  default 2 ms step the motor asks to close the whole error in one step, within its caps.
+  default 4 ms step (as at 2 ms) the motor asks to close the whole error in one step, within
+  its caps.
+
+Solver. The constraints (motors, joint limits, contacts) are solved by Bullet's MLCP solver with
+Dantzig's direct method, not the default iterative (PGS) one. With 20 PGS iterations the coupled
+motors of the NICU arm were solved inexactly: after a 1 degree goal step the arm rang for tens of
+milliseconds with an error of a few ticks (mean 0.36, max 0.99 ticks left when all servos had
+stopped, 46 ms mean settling at 2 ms steps; at 4 ms, 50 ms and 0.53 ticks). The direct solve
+costs about the same per step and settles the same moves in 28 ms with 0.01 ticks mean error at
+4 ms, so the step could be doubled (about 7 instead of 23 steps per babbling sample). Trade-off of
+the 4 ms step: motion is resolved at 250 Hz (a 1 degree move is ~7 steps), contacts are detected
+every 4 ms (a fast link may penetrate ~twice as deep before the contact acts), and the MX-28's P
+gain saturates at P >= 17 instead of P >= 34 (``positionGain`` capped at 1).
 
 The implicit motor is stiffer than ``k``: while the load needs less than ``max_torque`` it holds
 the goal with no static error (so P = 32 holds the arm within a tick, not just a few), and it is
@@ -67,9 +79,11 @@ from __future__ import annotations
 import math
 import os
 import struct
+import sys
 import time
 import zlib
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
@@ -86,6 +100,7 @@ __all__ = [
     "DEFAULT_SOLVER_ITERATIONS",
     "DEFAULT_TIME_STEP",
     "HOLD_TORQUE_NM",
+    "LIMP_FRICTION_FRACTION",
     "MOVING_SPEED_THRESHOLD",
     "PyBulletJoint",
     "PyBulletWorld",
@@ -93,11 +108,16 @@ __all__ = [
     "stall_stiffness",
 ]
 
-DEFAULT_TIME_STEP = 2e-3
-"""Physics time step in seconds (500 Hz): the MX-64's error closes in one step at P = 32."""
+DEFAULT_TIME_STEP = 4e-3
+"""Physics time step in seconds (250 Hz): the MX-64's error closes in one step at P = 32."""
 
 DEFAULT_SOLVER_ITERATIONS = 20
-"""PyBullet's ``numSolverIterations``: enough for a 12-motor arm, and 35 % cheaper than 50."""
+"""PyBullet's ``numSolverIterations`` (the MLCP solver's fallback when Dantzig fails)."""
+
+LIMP_FRICTION_FRACTION = 0.005
+"""Back-drive friction of a limp servo's gearbox, as a fraction of the stall torque (0.03 N*m for
+an MX-64). A real limp MX does not swing freely through its 200:1 gearbox; without this, PyBullet's
+explicit integration lets a fully limp NICU arm (1 g gripper links) blow up at a 2-4 ms step."""
 
 HOLD_TORQUE_NM = 50.0
 """Torque (N*m) of the motor that holds a URDF joint without a servo."""
@@ -165,6 +185,7 @@ class PyBulletJoint:
         self.physics = physics
         self._offset = mounting_offset_ticks * _RAD_PER_TICK
         self._tick = 2 * math.pi / physics.ticks_per_revolution
+        self._state: tuple[int, DriveCommand, ShaftState] | None = None  # (revision, drive, state)
         self._drive = DriveCommand(
             torque_enabled=False,
             goal_angle=initial_angle,
@@ -204,6 +225,17 @@ class PyBulletJoint:
         self._apply()
 
     def state(self) -> ShaftState:
+        world = self._world
+        if world.before_access is not None:
+            world.before_access()
+        cached = self._state
+        if cached is not None and cached[0] == world._revision and cached[1] is self._drive:
+            return cached[2]
+        state = self._measure()
+        self._state = (world._revision, self._drive, state)
+        return state
+
+    def _measure(self) -> ShaftState:
         q, dq, torque = self._world._joint_state(self._info.index)
         angle = self.shaft_angle(q)
         velocity = self.direction * dq
@@ -225,7 +257,7 @@ class PyBulletJoint:
                 self._info.index,
                 p.VELOCITY_CONTROL,
                 targetVelocity=0.0,
-                force=0.0,
+                force=LIMP_FRICTION_FRACTION * self.physics.stall_torque_nm,
                 physicsClientId=client,
             )
             return
@@ -286,6 +318,9 @@ class PyBulletWorld:
         self._cache_revision = -1
         self._cache: dict[int, tuple[float, float, float]] = {}
         self._wall_start: float | None = None
+        self.before_access: Callable[[], None] | None = None
+        """Called before the world is read or changed from outside :meth:`advance`; a
+        :class:`~hal.virtual.bus.VirtualBus` whose clock runs ahead lazily sets it to catch up."""
         self._joints: dict[str, PyBulletJoint] = {}
         self._held: dict[int, float] = {}
         self.client_id: int = p.connect(p.GUI if gui else p.DIRECT)
@@ -306,6 +341,10 @@ class PyBulletWorld:
             deterministicOverlappingPairs=1,
             physicsClientId=cid,
         )
+        with _quiet_stdout():  # Bullet printf()s "Constraint Solver: MLCP + Dantzig"
+            p.setPhysicsEngineParameter(
+                constraintSolverType=p.CONSTRAINT_SOLVER_LCP_DANTZIG, physicsClientId=cid
+            )
         p.setGravity(0.0, 0.0, -gravity, physicsClientId=cid)
         self.body_id: int = p.loadURDF(
             str(self.urdf_path),
@@ -441,6 +480,8 @@ class PyBulletWorld:
         joints keep their goal and, if driven, head back to it; joints without a servo are held
         at the new angle.
         """
+        if self.before_access is not None:
+            self.before_access()
         infos = [(self._movable(name), float(q)) for name, q in angles.items()]
         for info, q in infos:
             if info.lower <= info.upper and not info.lower <= q <= info.upper:
@@ -481,6 +522,8 @@ class PyBulletWorld:
 
     def _joint_state(self, index: int) -> tuple[float, float, float]:
         """(angle rad, velocity rad/s, applied motor torque N*m) of a URDF joint, cached."""
+        if self.before_access is not None:
+            self.before_access()
         if self._cache_revision != self._revision:
             indices = [info.index for info in self._info.values() if info.movable]
             states = p.getJointStates(self.body_id, indices, physicsClientId=self.client_id)
@@ -492,6 +535,8 @@ class PyBulletWorld:
 
     def link_position(self, link_name: str) -> np.ndarray:
         """World position (m) of a URDF link's frame origin, shape (3,)."""
+        if self.before_access is not None:
+            self.before_access()
         index = self._link_index.get(link_name)
         if index is None:
             known = ", ".join(self._link_index)
@@ -507,6 +552,8 @@ class PyBulletWorld:
 
     def add_obstacle(self, position: Sequence[float], half_extents: Sequence[float]) -> int:
         """Add a static box centred at ``position`` (m, world frame) and return its body id."""
+        if self.before_access is not None:
+            self.before_access()
         cid = self.client_id
         extents = [float(v) for v in half_extents]
         shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=extents, physicsClientId=cid)
@@ -539,6 +586,8 @@ class PyBulletWorld:
         The camera looks at ``target`` (m, world frame) from ``distance`` (m); ``yaw``, ``pitch``
         and ``fov`` (vertical field of view) in degrees.
         """
+        if self.before_access is not None:
+            self.before_access()
         cid = self.client_id
         view = p.computeViewMatrixFromYawPitchRoll(
             cameraTargetPosition=[float(v) for v in target],
@@ -589,6 +638,24 @@ class PyBulletWorld:
         traceback: TracebackType | None,
     ) -> None:
         self.close()
+
+
+@contextmanager
+def _quiet_stdout() -> Iterator[None]:
+    """Silence C-level writes to file descriptor 1 (libraries never print)."""
+    sys.stdout.flush()
+    try:
+        saved = os.dup(1)
+    except OSError:  # no fd 1 at all: nothing to silence
+        yield
+        return
+    try:
+        with open(os.devnull, "wb") as null:
+            os.dup2(null.fileno(), 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
 
 
 def _png(rgb: np.ndarray) -> bytes:

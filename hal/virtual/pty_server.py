@@ -11,7 +11,12 @@ Clock modes:
   (a client's sleep between polls is an explicit wait, as ``VirtualBus.wait`` is in-process);
   then the request runs, the clock jumps to each reply byte's arrival and the reply is written
   out at once, so the client never waits for simulated delays. While a request is in flight the
-  World moves only by wire and delay times.
+  World moves only by wire and delay times. "At once" covers reply bytes that follow each other
+  (and the request) with silences of at most :data:`LOCKSTEP_GAP_S` of simulated time; a reply
+  that starts after a longer silence (a ``late=`` fault, delayed past the client's packet timeout)
+  is held back and written when the client has waited that long in wall time, or earlier if the
+  client sends again first (the clock then advances by the client's silence, as always). So a
+  late reply is late over the pty too.
 - realtime: the simulated clock follows the wall clock, the World advances in real time and reply
   bytes are written when they become due.
 
@@ -30,13 +35,17 @@ from types import TracebackType
 
 from hal.virtual.bus import VirtualBus
 
-__all__ = ["PtyServer"]
+__all__ = ["LOCKSTEP_GAP_S", "PtyServer"]
 
 _log = logging.getLogger(__name__)
 
 _LOCKSTEP_POLL = 0.05  # s between checks for stop() when idle
 _REALTIME_POLL = 0.001  # s: granularity of the simulated clock in realtime mode
 _READ_CHUNK = 4096
+
+LOCKSTEP_GAP_S = 0.01
+"""Longest silence (simulated s) inside a reply stream that lockstep writes out at once; well
+below the SDK's packet timeout (34 ms plus the transfer time)."""
 
 
 class PtyServer:
@@ -107,40 +116,46 @@ class PtyServer:
         if master is None:
             raise RuntimeError("the pty is not open: call start()")
         wall_start, sim_start = time.monotonic(), self.bus.now
-        last_reply = wall_start
+        accounted = wall_start  # lockstep: wall time up to which silence has become sim time
         while not stop_event.is_set():
             readable, _, _ = select.select([master], [], [], self._poll_timeout())
             with self.lock:
-                if readable:
-                    data = os.read(master, _READ_CHUNK)
-                    if data:
-                        if not self.realtime:
-                            self.bus.wait(time.monotonic() - last_reply)
-                        self.bus.write(data, self.baudrate)
+                data = os.read(master, _READ_CHUNK) if readable else b""
                 if self.realtime:
+                    if data:
+                        self.bus.write(data, self.baudrate)
                     self.bus.wait(sim_start + time.monotonic() - wall_start - self.bus.now)
                     reply = self.bus.read(_READ_CHUNK)
                 else:
-                    reply = self._run_replies()
+                    reply = b""
+                    if data or self.bus.pending():
+                        now = time.monotonic()
+                        self.bus.wait(now - accounted)  # the client's silence passes
+                        accounted = now
+                        if data:
+                            self.bus.write(data, self.baudrate)
+                        reply = self._run_replies()
             _write_all(master, reply)
-            if readable:
-                last_reply = time.monotonic()
+            if reply or data:
+                accounted = time.monotonic()
 
     def _poll_timeout(self) -> float:
-        if not self.realtime:
-            return _LOCKSTEP_POLL
         with self.lock:
             arrival = self.bus.next_arrival()
             now = self.bus.now
+        if not self.realtime:  # a held reply is due after that much of the client's silence
+            return _LOCKSTEP_POLL if arrival is None else max(0.0, min(arrival - now,
+                                                                        _LOCKSTEP_POLL))
         if arrival is None:
             return _REALTIME_POLL
         return max(0.0, min(arrival - now, _REALTIME_POLL))
 
     def _run_replies(self) -> bytes:
-        """Lockstep: advance the clock through every scheduled reply byte; return them."""
-        reply = bytearray()
+        """Lockstep: advance the clock through the reply bytes that follow without a silence
+        longer than :data:`LOCKSTEP_GAP_S`; return them (later ones stay in flight)."""
+        reply = bytearray(self.bus.read(_READ_CHUNK))
         arrival = self.bus.next_arrival()
-        while arrival is not None:
+        while arrival is not None and arrival - self.bus.now <= LOCKSTEP_GAP_S:
             self.bus.wait(arrival - self.bus.now)
             reply += self.bus.read(_READ_CHUNK)
             arrival = self.bus.next_arrival()

@@ -184,6 +184,13 @@ class VirtualServo:
         self.thermal = thermal or ThermalModel()
         self.overload_time = overload_time
         self._joint = joint
+        self._sent_drive: tuple[tuple[int, ...], object] | None = None  # (registers, command)
+        self._size = self.table.size
+        # name -> (address, end, signed): the hot path decodes registers without table look-ups
+        self._slots: dict[str, tuple[int, int, bool]] = {
+            r.name: (r.address, r.end, r.signed) for r in self.table.registers
+        }
+        self._bulk_entries: dict[bytes, tuple[int, int] | None] = {}  # BULK_READ params -> own
         self._memory = bytearray(self.table.size)
         self._covered = bytearray(self.table.size)
         for register in self.table.registers:
@@ -251,6 +258,7 @@ class VirtualServo:
 
     def register_value(self, name: str) -> int:
         """The value of register ``name`` now (Present values refreshed from the joint)."""
+        self.table[name]  # KeyError naming the known registers
         self._refresh_present()
         return self._get(name)
 
@@ -306,9 +314,10 @@ class VirtualServo:
         load = abs(state.torque) / stall_torque if state is not None else 0.0
         before = self._temperature_register()
         self._temperature = self.thermal.step(self._temperature, load, seconds)
-        changed = self._temperature_register() != before
+        after = self._temperature_register()
+        changed = after != before
         if changed:
-            self._set("present_temperature", self._temperature_register())
+            self._set("present_temperature", after)
         if state is not None and self._stalled(state, torque_limit / _FULL_SCALE * stall_torque):
             self._stall_time += seconds
             if not self._overload and self._stall_time >= self.overload_time:
@@ -439,18 +448,26 @@ class VirtualServo:
 
     def _read(self, address: int, length: int) -> tuple[int, bytes]:
         end = address + length
-        if length == 0 or end > self.table.size or not self._covered[address]:
+        if length == 0 or end > self._size or not self._covered[address]:
             return RangeError.bit, b""
         self._refresh_present()
         return 0, bytes(self._memory[address:end])
 
     def _bulk_read(self, params: bytes) -> tuple[int, bytes] | None:
-        entries = bulk_read_entries(params)
         own_id = self.servo_id
-        for entry in entries or ():
-            if entry.servo_id == own_id:
-                return self._read(entry.address, entry.length)
-        return None
+        key = bytes((own_id,)) + params
+        if key in self._bulk_entries:
+            own = self._bulk_entries[key]
+        else:  # a client repeats the same BULK_READ: decode its parameters once
+            own = None
+            for entry in bulk_read_entries(params) or ():
+                if entry.servo_id == own_id:
+                    own = (entry.address, entry.length)
+                    break
+            if len(self._bulk_entries) >= 64:
+                self._bulk_entries.clear()
+            self._bulk_entries[key] = own
+        return None if own is None else self._read(*own)
 
     def _sync_write(self, params: bytes) -> None:
         if len(params) < 2 or params[1] == 0 or (len(params) - 2) % (params[1] + 1):
@@ -530,6 +547,14 @@ class VirtualServo:
     def _send_drive(self) -> None:
         if self._joint is None:
             return
+        key = (
+            self._get("torque_enable"), self._get("goal_position"), self._get("moving_speed"),
+            self._get("torque_limit"), self._get("p_gain"), self._get("i_gain"),
+            self._get("d_gain"),
+        )
+        sent = self._sent_drive
+        if sent is not None and sent[0] == key and getattr(self._joint, "drive", None) is sent[1]:
+            return  # the joint runs this very command already (a SYNC_WRITE of unchanged goals)
         physics = self.table.physical
         radians_per_tick = 2 * math.pi / physics.ticks_per_revolution
         no_load = physics.no_load_speed_rpm * _RPM_TO_RAD_S
@@ -546,6 +571,7 @@ class VirtualServo:
                 d_gain=self._get("d_gain"),
             )
         )
+        self._sent_drive = (key, getattr(self._joint, "drive", None))
 
     def _refresh_present(self) -> None:
         self._set("realtime_tick", int(self._now * 1000) & 0x7FFF)
@@ -582,15 +608,15 @@ class VirtualServo:
         return max(0, min(255, round(self._temperature)))
 
     def _get(self, name: str) -> int:
-        register = self.table[name]
-        raw = self._memory[register.address : register.end]
-        return int.from_bytes(raw, "little", signed=register.signed)
+        address, end, signed = self._slots[name]
+        if end - address == 1:
+            value = self._memory[address]
+            return value - 256 if signed and value > 127 else value
+        return int.from_bytes(self._memory[address:end], "little", signed=signed)
 
     def _set(self, name: str, value: int) -> None:
-        register = self.table[name]
-        self._memory[register.address : register.end] = value.to_bytes(
-            register.size, "little", signed=register.signed
-        )
+        address, end, signed = self._slots[name]
+        self._memory[address:end] = value.to_bytes(end - address, "little", signed=signed)
 
 
 def _signed_magnitude(magnitude: float, clockwise: bool) -> int:

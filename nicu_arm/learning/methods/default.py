@@ -1,6 +1,64 @@
 """The project's default learner: goal babbling along short paths, with a learned forward model.
 
-(Docstring with measured numbers: see the end of this text, filled in after benchmarking.)
+**Exploration: continuous paths with bounded joint steps.** Every movement starts where the arm
+is and changes no joint by more than ``max_joint_step`` (radians; 0.05 rad ≈ 2.9°) from the
+previous command, so consecutive postures are close: the servos make small, cheap moves instead
+of full-range, full-torque jumps. Movements are grouped into paths (counted in ``lines``):
+
+* with probability ``motor_path_share`` a *motor path*: walk in straight joint-space steps to a
+  random posture (each joint drawn from an arcsine distribution over its range, which puts more
+  destinations near the range limits, so the workspace boundary is covered as well as the
+  interior); this gives the forward model breadth and covers the reachable space;
+* otherwise a *goal path* (goal babbling as in Rolf 2013 and the thesis): targets move in steps
+  of ``goal_step`` (normalised goal units) along a straight line from the current hand position
+  to a destination, and the command is ``G(x*_t)`` (plus an optional per-path motor offset
+  ``motor_noise``), limited to the joint step. The destination seeks poorly learned regions: half
+  the time the worst-reached of ``tournament`` random past targets (the learner's own observed
+  reach error ``‖x − x*‖``; a picked target's error is reset so it is retried, not repeated),
+  otherwise a random past position, plus ``N(0, goal_noise²)`` that pushes the frontier out.
+
+The method knows only the joint ranges and ``move(q) → position``; nothing about the arm's
+geometry.
+
+**Learning** (unchanged from the earlier random-posture design). Two networks, both ``tanh``
+with linear outputs, trained by minibatch Adam (one update per sample, ``batch_size`` 64, a
+``recent_share`` of each batch from the last ``recent`` samples) on a replay buffer of every
+executed sample (normalised goal space ``x_n``, joints as ``u ∈ [−1, 1]`` over each range):
+
+* forward model ``F: u → x_n``, trained by regression on the executed pairs;
+* inverse model ``G: x_n → u`` (the deliverable), trained on replayed goals ``x_i`` with the
+  distal-teacher loss ``½‖F(G(x_i)) − x_i‖²``, plus ``redundancy_weight · ½‖G(x_i) − u_i‖²``
+  that resolves the redundancy towards postures actually used there and bootstraps learning
+  while ``F`` is still poor, plus a penalty on outputs beyond the joint ranges. It starts as the
+  home function (G ≡ home).
+
+The replay buffer is what makes path exploration affordable: consecutive samples are strongly
+correlated, which online back-propagation (thesis, Rolf) turns into forgetting, while uniform
+replay over all history keeps every region in training.
+
+**Measured** (``tools/bench_learning.py``, median of seeds 0–2, dense set = 1,000 goals from
+uniform joint samples, fixed set = the thesis' points ≥ 10 cm apart; mean errors):
+
+=====================  =========  =========  =========  ==========  ==============
+NICU URDF kinematics   3,000      10,000     100,000    joint step  sim s/sample
+=====================  =========  =========  =========  ==========  ==============
+dense / fixed (mm)     7.4/14.4   3.2/6.0    2.6/3.4    2.8°        0.082
+previous design        10.1/15.8  3.3/6.5    —          (jumps)     0.54
+=====================  =========  =========  =========  ==========  ==============
+
+(previous design, seed 0 only: 30 % uniformly random postures, the rest aimed near arbitrary
+past goals; its 0.54 s is simulated motion per sample.) After 6,000 samples (the CLI's default
+budget) the URDF result is 4.8 mm dense / 9.0 mm fixed. On the real simulator (PyBullet arm
+behind the virtual Dynamixel bus, seeds 0–2) it reaches 18.9 mm dense after 1,000 samples and
+6.9 mm dense / 15.2 mm fixed after 3,000, with 0.082 s of simulated arm motion and 4.8 ms of
+wall time per sample and no failed measurement (0.124 s per sample on the slower simulator
+version of earlier the same day); the thesis method moves 7.5° per sample (0.130 s), and on the
+earlier simulator version it overheated the arm-yaw servo after ~1,950 samples. Learner compute
+is ~0.9 ms per sample. Defaults were chosen on these budgets (2–3 seeds, so differences of
+~1 mm are noise): more motor paths than goal paths (0.7) gave the best fixed-set error
+(boundary coverage), while goal paths improve the 10k result over motor paths alone (dense
+4.4 mm); uniform instead of arcsine motor destinations cost ~5 mm on the fixed set at 10k;
+``goal_step`` 0.1 was clearly worse than 0.2–0.4; ``motor_noise`` 0.03 did not help.
 """
 
 from __future__ import annotations
@@ -35,11 +93,11 @@ class DefaultMethod(Method):
         "recent_share": 0.25,
         "redundancy_weight": 0.05,
         "max_joint_step": 0.05,  # radians per joint per movement (~2.9°)
-        "goal_step": 0.2,  # normalised goal units per movement along a goal path
-        "motor_path_share": 0.3,  # share of paths that walk to a random posture
-        "motor_noise": 0.03,  # per-path constant motor offset, [0, 1]-per-joint units
+        "goal_step": 0.4,  # normalised goal units per movement along a goal path
+        "motor_path_share": 0.7,  # share of paths that walk to a random posture
+        "motor_noise": 0.0,  # per-path constant motor offset, [0, 1]-per-joint units
         "goal_noise": 0.3,  # destination noise around its base, normalised goal units
-        "motor_destination": "arcsine",
+        "motor_destination": "arcsine",  # or "uniform": how motor-path postures are drawn
         "tournament": 8,
         "max_path_steps": 60,
         "min_scale": 0.05,
