@@ -10,6 +10,14 @@ the servos move.
 How the hand position is sensed is a seam (:class:`HandSensor`): on the simulator it is
 PyBullet's ``hand`` link; on hardware it is forward kinematics of the measured joints (an external
 tracker would be another sensor).
+
+Faults: a transient fault during a move (no or corrupt reply after the bus's retries, a servo
+error bit, a supply voltage out of range) holds the present position and raises; overload and
+overheating (the servo's bits or the watchdog's limits) also turn the torque off. Every state
+read includes Torque Enable and Torque Limit, so a servo that lost power and restarted (torque
+off, RAM back to power-on values: full Moving Speed) is noticed: during a move it raises
+:class:`ServoPowerLossError`; at the start of the next move the arm re-applies its settings and
+re-enables torque after holding the present position (counted in :attr:`Arm.power_losses`).
 """
 
 from __future__ import annotations
@@ -24,20 +32,29 @@ from typing import Literal, Protocol
 import numpy as np
 
 from hal.bus import Bus
-from hal.errors import BusTimeoutError, OverheatingError, OverloadError, ServoError
+from hal.errors import BusError, BusTimeoutError, NicuArmError, OverheatingError, OverloadError
 from hal.servos import MXServo, driver_for
 from nicu_arm.calibration import Calibration
 from nicu_arm.kinematics import Kinematics
 from nicu_arm.robot_config import RobotConfig
 from nicu_arm.safety import SafetyPolicy, ServoReading, Watchdog, WatchdogError
 
-__all__ = ["Arm", "HandSensor", "KinematicHandSensor", "MoveResult", "MoveTimeoutError"]
+__all__ = [
+    "Arm",
+    "HandSensor",
+    "KinematicHandSensor",
+    "MoveResult",
+    "MoveTimeoutError",
+    "ServoPowerLossError",
+]
 
 _log = logging.getLogger(__name__)
 
-# Present Position (36) .. Moving (46): one READ per servo gives position, speed, load, voltage,
-# temperature and the Moving flag.
+# Torque Enable (24) .. Moving (46): one READ per servo gives the torque state, position, load,
+# voltage, temperature and the Moving flag.
 _STATE_REGISTERS = (
+    "torque_enable",
+    "torque_limit",
     "present_position",
     "present_load",
     "present_voltage",
@@ -52,6 +69,8 @@ _SETTLE_STEP_S = 0.002
 """Step (s) of the settle-margin tracker (see :meth:`Arm._initial_wait`)."""
 _MAX_FIRST_WAIT_FRACTION = 0.1
 """The first poll comes at most this fraction of the load trip time into a move."""
+SETTLED_FRESH_S = 0.1
+"""A move starts from the previous move's final reading if it is at most this old (s)."""
 
 
 class HandSensor(Protocol):
@@ -76,6 +95,22 @@ class KinematicHandSensor:
 
 class MoveTimeoutError(BusTimeoutError):
     """The servos did not stop within the move's timeout; the arm holds where it is."""
+
+
+class ServoPowerLossError(NicuArmError):
+    """A servo reports its torque off while the arm had it on: it lost power and restarted.
+
+    ``servo_ids`` are the servos found so. The arm holds the others; the next move re-applies
+    the settings and re-enables torque.
+    """
+
+    def __init__(self, joints: list[str], servo_ids: list[int]) -> None:
+        self.servo_ids = servo_ids
+        named = ", ".join(f"{j} (servo {i})" for j, i in zip(joints, servo_ids, strict=True))
+        super().__init__(
+            f"torque found off on {named} during a move: the servo lost power and restarted "
+            "(cable or supply?); the move was abandoned, the next one re-enables it"
+        )
 
 
 @dataclass(frozen=True)
@@ -112,6 +147,7 @@ class Arm:
         sensor: HandSensor,
         *,
         wait: Callable[[float], None] = time.sleep,
+        clock: Callable[[], float] = time.monotonic,
         moving_speed: int | None = None,
         poll_interval: float = 0.005,
     ) -> None:
@@ -122,6 +158,8 @@ class Arm:
         self.policy = policy
         self.sensor = sensor
         self._wait = wait
+        self._clock = clock
+        self._settled: tuple[float, np.ndarray] | None = None  # (clock s, joints) after a move
         self._poll_interval = poll_interval
         self._moving_speed = robot.safety.moving_speed if moving_speed is None else moving_speed
         self.joint_names = [j.name for j in robot.joints]
@@ -131,6 +169,9 @@ class Arm:
         self._speed_caps = np.array([self._speed_cap(servo) for servo in self._servos])
         self._settle_margin = 0.0  # s, learned: see _initial_wait
         self._state_request = {s.servo_id: (s.table, _STATE_REGISTERS) for s in self._servos}
+        self._torque_states = np.zeros(len(self._servos), dtype=bool)  # at the last state read
+        self.power_losses = 0
+        """Servos found restarted (torque off while on) and brought back by :meth:`move`."""
 
     def _speed_cap(self, servo: MXServo) -> float:
         """Joint speed (rad/s) the Moving Speed register allows on ``servo``."""
@@ -146,6 +187,11 @@ class Arm:
         """Check every servo's model, set speed and torque limits; torque stays off."""
         for servo in self._servos:
             servo.connect()
+        self.apply_settings()
+
+    def apply_settings(self) -> None:
+        """Write the Moving Speed and Torque Limit of every servo (RAM: lost on a power cycle;
+        a Torque Limit write also clears a servo's overload latch)."""
         table = self._servos[0].table
         ids = [s.servo_id for s in self._servos]
         self.bus.sync_write(table, "moving_speed", dict.fromkeys(ids, self._moving_speed))
@@ -158,10 +204,8 @@ class Arm:
         for servo in self._servos:
             try:
                 servo.torque_off()
-            except ServoError as error:
-                _log.warning("servo %d: %s", servo.servo_id, error)
-            except BusTimeoutError as error:
-                _log.warning("servo %d did not answer torque off: %s", servo.servo_id, error)
+            except BusError as error:
+                _log.warning("servo %d: torque off failed: %s", servo.servo_id, error)
         self._torque_on = False
 
     def __enter__(self) -> Arm:
@@ -174,7 +218,8 @@ class Arm:
     # -- torque ------------------------------------------------------------------------------
 
     def torque_on(self) -> None:
-        """Hold the present position, then enable torque on every servo."""
+        """Re-apply the settings, hold the present position, then enable torque everywhere."""
+        self.apply_settings()
         self._hold_present()
         table = self._servos[0].table
         self.bus.sync_write(table, "torque_enable", {s.servo_id: 1 for s in self._servos})
@@ -185,13 +230,32 @@ class Arm:
         table = self._servos[0].table
         self.bus.sync_write(table, "torque_enable", {s.servo_id: 0 for s in self._servos})
         self._torque_on = False
+        self._settled = None
+
+    # -- time and temperatures --------------------------------------------------------------
+
+    def wait(self, seconds: float) -> None:
+        """Let ``seconds`` pass: simulated time on the simulator, real time on hardware."""
+        self._wait(seconds)
+
+    def temperatures(self) -> np.ndarray:
+        """Present Temperature (°C) of every servo, robot config order; error bits (a servo
+        still overheated) do not raise here, a servo that does not answer does."""
+        register = self._servos[0].table["present_temperature"]
+        values = []
+        for servo in self._servos:
+            reply = self.bus.read_status(servo.servo_id, register.address, register.size)
+            values.append(float(reply.data[0]))
+        return np.array(values)
 
     # -- sensing -----------------------------------------------------------------------------
 
     def _read_state(self) -> tuple[np.ndarray, list[ServoReading], bool]:
-        """Joint angles (radians), watchdog readings, and whether any servo is moving."""
+        """Joint angles (radians), watchdog readings, and whether any servo is moving; the
+        torque state of each servo goes to ``_torque_states``."""
         values = self.bus.bulk_read(self._state_request)
         joints = np.empty(len(self._servos))
+        torque = np.empty(len(self._servos), dtype=bool)
         readings = []
         moving = False
         torque_limit = max(self.robot.safety.torque_limit, 1) / 1023.0 * 100.0
@@ -210,7 +274,16 @@ class Arm:
                 )
             )
             moving = moving or bool(v["moving"])
+            torque[index] = bool(v["torque_enable"])
+        self._torque_states = torque
         return joints, readings, moving
+
+    def _restarted(self) -> list[int]:
+        """Indices of servos whose torque the last state read found off while the arm had it
+        on (they lost power and restarted)."""
+        if not self._torque_on:
+            return []
+        return [i for i, on in enumerate(self._torque_states) if not on]
 
     def read_joints(self) -> np.ndarray:
         """Measured joint angles in radians (robot config order)."""
@@ -238,7 +311,7 @@ class Arm:
         """Hold the present position; with ``cut_torque`` also turn torque off."""
         try:
             self._hold_present()
-        except (ServoError, BusTimeoutError) as error:
+        except BusError as error:
             _log.warning("could not hold position: %s", error)
         if cut_torque:
             self.close()
@@ -270,6 +343,12 @@ class Arm:
         while True:
             joints, readings, moving = self._read_state()
             polls += 1
+            restarted = self._restarted()
+            if restarted:
+                raise ServoPowerLossError(
+                    [self.joint_names[i] for i in restarted],
+                    [self._servos[i].servo_id for i in restarted],
+                )
             watchdog.check(readings, waited)
             if not moving:
                 self._learn_margin(polls == 1)
@@ -308,7 +387,16 @@ class Arm:
         else:
             self.policy.check_limits(target)
             saturated = np.zeros(len(target), dtype=bool)
-        present = self.read_joints()
+        present = self._present()
+        self._settled = None
+        restarted = self._restarted()
+        if restarted:
+            names = ", ".join(
+                f"{self.joint_names[i]} (servo {self._servos[i].servo_id})" for i in restarted
+            )
+            _log.warning("%s restarted after a power loss: re-applying settings and torque", names)
+            self.power_losses += len(restarted)
+            self._torque_on = False
         waypoints = self.policy.waypoints(present, target)
         self.policy.check_collisions(waypoints)
         if not self._torque_on:
@@ -325,11 +413,21 @@ class Arm:
         except (OverloadError, OverheatingError):
             self._stop(cut_torque=True)
             raise
-        except (ServoError, BusTimeoutError):
+        except (BusError, ServoPowerLossError):
             self._stop(cut_torque=False)
             raise
+        self._settled = (self._clock(), joints)
         position = self.sensor.hand_position(joints)
         return MoveResult(position, joints, saturated, len(waypoints))
+
+    def _present(self) -> np.ndarray:
+        """Where the move starts: the reading that ended the previous move if it is at most
+        ``SETTLED_FRESH_S`` old and torque stayed on (the servos hold it), else a new reading."""
+        if self._settled is not None and self._torque_on:
+            taken, joints = self._settled
+            if self._clock() - taken <= SETTLED_FRESH_S:
+                return joints
+        return self.read_joints()
 
     def describe(self, joints: np.ndarray) -> str:
         """``name=12.3°`` for each joint, for messages."""

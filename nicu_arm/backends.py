@@ -113,7 +113,10 @@ def open_session(
             checker = CollisionChecker(robot) if collision_check else None
             policy = SafetyPolicy(robot, calibration, checker)
             if hw is not None:
-                arm = Arm(robot, bus, calibration, policy, _WorldHandSensor(hw), wait=hw.bus.wait)
+                arm = Arm(
+                    robot, bus, calibration, policy, _WorldHandSensor(hw),
+                    wait=hw.bus.wait, clock=lambda: hw.bus.now,
+                )
             else:
                 arm = Arm(
                     robot, bus, calibration, policy, KinematicHandSensor(robot),

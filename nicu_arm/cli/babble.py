@@ -24,7 +24,7 @@ from nicu_arm.robot_config import load_robot
 
 __all__ = ["register", "run"]
 
-DEFAULT_SAMPLES = 6000
+DEFAULT_SAMPLES = 10000
 
 
 class _InterruptedError(Exception):
@@ -177,5 +177,5 @@ def run(args: argparse.Namespace) -> int:
     if interrupted:
         print(f"interrupted: checkpoint saved; continue with --resume --out {out}")
         return 130
-    print(f"try: nicu-arm reach 0.15 -0.15 0.0 --robot {robot.name}")
+    print(f"next: nicu-arm reach X Y Z --robot {robot.name}   (metres, base frame)")
     return 0
