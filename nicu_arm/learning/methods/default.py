@@ -20,7 +20,7 @@ of full-range, full-torque jumps. Movements are grouped into paths (counted in `
 The method knows only the joint ranges and ``move(q) → position``; nothing about the arm's
 geometry.
 
-**Learning** (unchanged from the earlier random-posture design). Two networks, both ``tanh``
+**Learning.** Two networks, both ``tanh``
 with linear outputs, trained by minibatch Adam (one update per sample, ``batch_size`` 64, a
 ``recent_share`` of each batch from the last ``recent`` samples) on a replay buffer of every
 executed sample (normalised goal space ``x_n``, joints as ``u ∈ [−1, 1]`` over each range):
@@ -47,14 +47,12 @@ previous design        10.1/15.8  3.3/6.5    —          (jumps)     0.54
 =====================  =========  =========  =========  ==========  ==============
 
 (previous design, seed 0 only: 30 % uniformly random postures, the rest aimed near arbitrary
-past goals; its 0.54 s is simulated motion per sample.) After 6,000 samples (the CLI's default
-budget) the URDF result is 4.8 mm dense / 9.0 mm fixed. On the real simulator (PyBullet arm
-behind the virtual Dynamixel bus, seeds 0–2) it reaches 18.9 mm dense after 1,000 samples and
-6.9 mm dense / 15.2 mm fixed after 3,000, with 0.082 s of simulated arm motion and 4.8 ms of
-wall time per sample and no failed measurement (0.124 s per sample on the slower simulator
-version of earlier the same day); the thesis method moves 7.5° per sample (0.130 s), and on the
-earlier simulator version it overheated the arm-yaw servo after ~1,950 samples. Learner compute
-is ~0.9 ms per sample. Defaults were chosen on these budgets (2–3 seeds, so differences of
+past goals; its 0.54 s is simulated motion per sample, and its full-torque jumps overheated the
+arm-yaw servo within ~600 samples.) After 6,000 samples the URDF result is 4.8 mm dense /
+9.0 mm fixed. On the simulator (PyBullet arm behind the virtual Dynamixel bus, seeds 0–2) it
+reaches 18.9 mm dense after 1,000 samples and 6.9 mm dense / 15.2 mm fixed after 3,000, with
+0.082 s of simulated arm motion and 4.8 ms of wall time per sample and no failed measurement;
+the thesis method moves 7.5° per sample (0.130 s). Learner compute is ~0.9 ms per sample. Defaults were chosen on these budgets (2–3 seeds, so differences of
 ~1 mm are noise): more motor paths than goal paths (0.7) gave the best fixed-set error
 (boundary coverage), while goal paths improve the 10k result over motor paths alone (dense
 4.4 mm); uniform instead of arcsine motor destinations cost ~5 mm on the fixed set at 10k;

@@ -1,0 +1,60 @@
+"""Time of the safety checks on every move: collision check, limits, waypoints.
+
+Run from the repository root:
+
+    python tools/bench_safety.py [--robot nicu] [--checks 2000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from itertools import pairwise
+
+import numpy as np
+
+from nicu_arm.calibration import Calibration, JointCalibration
+from nicu_arm.collision import CollisionChecker
+from nicu_arm.robot_config import load_robot
+from nicu_arm.safety import SafetyPolicy
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--robot", default="nicu")
+    parser.add_argument("--checks", type=int, default=2000)
+    args = parser.parse_args()
+    robot = load_robot(args.robot)
+    calibration = Calibration(
+        robot.name,
+        "sim",
+        {
+            j.name: JointCalibration(
+                j.name, j.servo_id, j.sim_mounting_offset, j.direction, 0, 4095
+            )
+            for j in robot.joints
+        },
+    )
+    with CollisionChecker(robot) as checker:
+        policy = SafetyPolicy(robot, calibration, checker)
+        rng = np.random.default_rng(0)
+        targets = rng.uniform(
+            policy.limits[:, 0], policy.limits[:, 1], (args.checks, len(robot.joints))
+        )
+        started = time.perf_counter()
+        for target in targets:
+            policy.check_collisions([target])
+        collision = (time.perf_counter() - started) / args.checks
+        started = time.perf_counter()
+        for previous, target in pairwise(targets):
+            policy.check_limits(target)
+            policy.waypoints(previous, target)
+        limits = (time.perf_counter() - started) / (args.checks - 1)
+    print(
+        f"{robot.name}: collision check {collision * 1e6:.1f} µs per configuration; "
+        f"limits + waypoints {limits * 1e6:.1f} µs per move ({args.checks} random targets)"
+    )
+
+
+if __name__ == "__main__":
+    main()
