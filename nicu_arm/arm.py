@@ -305,7 +305,8 @@ class Arm:
         self.bus.sync_write(self._servos[0].table, "goal_position", ticks)
 
     def _hold_present(self) -> None:
-        self._send_goal(self.read_joints())
+        """Goal = the present position (moved into the limits: no goal outside them is sent)."""
+        self._send_goal(self.policy.clip(self.read_joints()))
 
     def _stop(self, cut_torque: bool) -> None:
         """Hold the present position; with ``cut_torque`` also turn torque off."""

@@ -14,6 +14,7 @@ Joint angles here are URDF joint angles in radians, in the order of the robot co
 
 from __future__ import annotations
 
+import logging
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -36,6 +37,9 @@ __all__ = [
     "Watchdog",
     "WatchdogError",
 ]
+
+
+_log = logging.getLogger(__name__)
 
 
 class SafetyLimitError(NicuArmError, ValueError):
@@ -151,12 +155,32 @@ class SafetyPolicy:
         clipped = np.clip(target, self.limits[:, 0], self.limits[:, 1])
         return clipped, clipped != target
 
+    def clip(self, joints: np.ndarray) -> np.ndarray:
+        """``joints`` moved into the limits (the nearest point inside them)."""
+        return np.clip(joints, self.limits[:, 0], self.limits[:, 1])
+
     def waypoints(self, present: np.ndarray, target: np.ndarray) -> list[np.ndarray]:
-        """Configurations from ``present`` (excluded) to ``target`` (included), no joint of any
-        changing by more than ``max_step`` radians from the one before."""
-        largest = float(np.max(np.abs(target - present))) if len(target) else 0.0
+        """Configurations from ``present`` (excluded) to ``target`` (included, inside the
+        limits), no joint changing by more than ``max_step`` radians from the one before.
+
+        Every waypoint lies inside the limits, so no goal outside them is ever sent. A joint
+        that starts outside its limits (a limp arm hanging at rest, say) therefore enters them
+        at the nearest limit first; that entry is the one step the clamp cannot bound.
+        """
+        start = self.clip(present)
+        if not np.array_equal(start, present):
+            _log.info(
+                "joints start outside their limits (%s): the move enters them at the limit",
+                ", ".join(
+                    f"{n} {math.degrees(a):.1f} deg"
+                    for n, a, b in zip(self.joint_names, present, start, strict=True)
+                    if a != b
+                ),
+            )
+        entry = [] if np.array_equal(start, present) else [start]
+        largest = float(np.max(np.abs(target - start))) if len(target) else 0.0
         count = max(1, math.ceil(largest / self.max_step - 1e-12))
-        return [present + (target - present) * (k / count) for k in range(1, count + 1)]
+        return entry + [start + (target - start) * (k / count) for k in range(1, count + 1)]
 
     def check_collisions(self, configurations: Sequence[np.ndarray]) -> None:
         """Raise :class:`CollisionError` if any configuration makes links collide."""

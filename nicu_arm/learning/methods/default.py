@@ -52,11 +52,12 @@ arm-yaw servo within ~600 samples.) After 6,000 samples the URDF result is 4.8 m
 9.0 mm fixed. On the simulator (PyBullet arm behind the virtual Dynamixel bus, seeds 0–2) it
 reaches 18.9 mm dense after 1,000 samples and 6.9 mm dense / 15.2 mm fixed after 3,000, with
 0.082 s of simulated arm motion and 4.8 ms of wall time per sample and no failed measurement;
-the thesis method moves 7.5° per sample (0.130 s). Learner compute is ~0.9 ms per sample. Defaults were chosen on these budgets (2–3 seeds, so differences of
-~1 mm are noise): more motor paths than goal paths (0.7) gave the best fixed-set error
-(boundary coverage), while goal paths improve the 10k result over motor paths alone (dense
-4.4 mm); uniform instead of arcsine motor destinations cost ~5 mm on the fixed set at 10k;
-``goal_step`` 0.1 was clearly worse than 0.2–0.4; ``motor_noise`` 0.03 did not help.
+the thesis method moves 7.5° per sample (0.130 s). Learner compute is ~0.9 ms per sample.
+Defaults were chosen on these budgets (2–3 seeds, so differences of ~1 mm are noise): more motor
+paths than goal paths (0.7) gave the best fixed-set error (boundary coverage), while goal paths
+improve the 10k result over motor paths alone (dense 4.4 mm); uniform instead of arcsine motor
+destinations cost ~5 mm on the fixed set at 10k; ``goal_step`` 0.1 was clearly worse than 0.2–0.4;
+``motor_noise`` 0.03 did not help.
 """
 
 from __future__ import annotations
