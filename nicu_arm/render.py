@@ -12,7 +12,7 @@ from pathlib import Path
 from hal.virtual.physics import PyBulletWorld
 from nicu_arm.robot_config import RobotConfig
 
-__all__ = ["render_pose"]
+__all__ = ["render_pose", "render_world"]
 
 _MARKER_HALF_SIZE = 0.008  # m: a 16 mm cube marks a target point
 
@@ -26,14 +26,18 @@ def render_pose(
     width: int = 800,
     height: int = 600,
 ) -> Path:
-    """Render ``robot`` with its joints at ``angles`` (and small cubes at ``markers``) to a PNG.
-
-    The camera looks at the robot's chest from its front right, 0.8 m away.
-    """
+    """Render ``robot`` with its joints at ``angles`` (and small cubes at ``markers``) to a PNG."""
     with PyBulletWorld(robot.urdf_path) as world:
         world.set_joint_angles(angles)
         for point in markers:
             world.add_obstacle(point, [_MARKER_HALF_SIZE] * 3)
-        return world.render(
-            path, width, height, target=(0.0, -0.08, 0.0), distance=0.8, yaw=50.0, pitch=-15.0
-        )
+        return render_world(world, path, width=width, height=height)
+
+
+def render_world(
+    world: PyBulletWorld, path: str | Path, *, width: int = 800, height: int = 600
+) -> Path:
+    """Render ``world`` as it is now to a PNG, from the robot's front right, 0.8 m away."""
+    return world.render(
+        path, width, height, target=(0.0, -0.08, 0.0), distance=0.8, yaw=50.0, pitch=-15.0
+    )

@@ -65,7 +65,9 @@ def prepared_bus(register: str, servo_id: int = 13) -> VirtualBus:
     [("torque_enable", "has torque on"), ("lock", "EEPROM locked")],
 )
 def test_configure_refuses_and_says_why(
-    register: str, message: str, monkeypatch: pytest.MonkeyPatch,
+    register: str,
+    message: str,
+    monkeypatch: pytest.MonkeyPatch,
     capsys: pytest.CaptureFixture[str],
 ) -> None:
     virtual = prepared_bus(register)
@@ -74,3 +76,34 @@ def test_configure_refuses_and_says_why(
     error = capsys.readouterr().err
     assert "servo 13 (shoulder_roll)" in error and message in error
     assert virtual.servo(13).register_value("temperature_limit") == 80  # factory value kept
+
+
+def test_terminal_guide_prompts_and_shows_the_live_table() -> None:
+    """The real-arm procedure: prompts, a live min/max table, Enter ends each step."""
+    import io
+    import os
+
+    from nicu_arm.calibrate import JointSpan
+    from nicu_arm.cli.calibrate import TerminalGuide
+
+    robot = load_robot("nicu")
+    read_end, write_end = os.pipe()
+    os.write(write_end, b"\n")  # Enter after placing the zero pose
+    source = os.fdopen(read_end, "r")
+    out = io.StringIO()
+    guide = TerminalGuide(robot, source, out)
+    guide.zero_pose()
+    assert "zero pose: arm hanging straight down" in out.getvalue()
+    calls = []
+
+    def sample() -> dict[str, JointSpan]:
+        calls.append(1)
+        if len(calls) == 3:
+            os.write(write_end, b"\n")  # Enter once the joints went through their ranges
+        return {j.name: JointSpan(2000 + len(calls), 1900, 2100 + len(calls)) for j in robot.joints}
+
+    guide.sweep(sample)
+    os.close(write_end)
+    assert len(calls) >= 3
+    assert "move every joint slowly" in out.getvalue()
+    assert "shoulder_pitch" in out.getvalue() and "2103" in out.getvalue()

@@ -8,6 +8,7 @@ import stat
 import subprocess
 import sys
 from collections.abc import Iterator
+from pathlib import Path
 
 import pytest
 
@@ -20,7 +21,9 @@ from nicu_arm.robot_config import load_robot
 def served_nicu() -> Iterator[tuple[subprocess.Popen[str], str]]:
     process = subprocess.Popen(
         [sys.executable, "-m", "nicu_arm", "virtual-bus", "--robot", "nicu"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
     )
     assert process.stdout is not None
     path = process.stdout.readline().strip()
@@ -52,8 +55,16 @@ def test_device_path_first_then_serves_until_sigterm(
     assert process.wait(timeout=20) == 0
 
 
-def test_sigint_stops_cleanly(served_nicu: tuple[subprocess.Popen[str], str]) -> None:
-    process, path = served_nicu
-    assert os.path.exists(path)
+def test_sigint_stops_cleanly_and_renders(tmp_path: Path) -> None:
+    picture = tmp_path / "arm.png"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "nicu_arm", "virtual-bus", "--render", str(picture)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert process.stdout is not None
+    assert os.path.exists(process.stdout.readline().strip())
     process.send_signal(signal.SIGINT)
     assert process.wait(timeout=20) == 0
+    assert picture.read_bytes()[:4] == b"\x89PNG"

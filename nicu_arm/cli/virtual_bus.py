@@ -6,10 +6,12 @@ import argparse
 import signal
 import sys
 import threading
+from pathlib import Path
 from types import FrameType
 
 from hal.virtual.faults import FaultInjector, parse_fault_spec
 from hal.virtual.pty_server import PtyServer
+from nicu_arm.render import render_world
 from nicu_arm.robot_config import load_robot
 from nicu_arm.virtual_hardware import build_virtual_hardware
 
@@ -44,6 +46,12 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "--gui", action="store_true", help="open the PyBullet window (needs a display)"
     )
     parser.add_argument(
+        "--render",
+        type=Path,
+        metavar="FILE.png",
+        help="when stopping, write a headless picture of the simulated arm as it is then",
+    )
+    parser.add_argument(
         "--faults",
         metavar="SPEC",
         help="inject seeded faults, e.g. 'drop=0.01,corrupt=0.001,unplug=13@2.0-3.5,seed=7' "
@@ -66,9 +74,7 @@ def run(args: argparse.Namespace) -> int:
             build_virtual_hardware(
                 robot, args.physics, gui=args.gui, realtime=args.realtime
             ) as hardware,
-            PtyServer(
-                hardware.bus, baudrate=robot.bus.baudrate, realtime=args.realtime
-            ) as server,
+            PtyServer(hardware.bus, baudrate=robot.bus.baudrate, realtime=args.realtime) as server,
         ):
             if faults is not None:
                 FaultInjector(faults).install(hardware.bus)
@@ -81,6 +87,9 @@ def run(args: argparse.Namespace) -> int:
                 flush=True,
             )
             stop.wait()
+            if args.render is not None:
+                render_world(hardware.pybullet_world(), args.render)
+                print(f"picture: {args.render}", file=sys.stderr)
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
