@@ -6,6 +6,7 @@ import math
 
 import pytest
 
+from hal.baud import baudrate_from_register
 from hal.control_table import control_table
 from hal.virtual import (
     InstructionParser,
@@ -13,7 +14,6 @@ from hal.virtual import (
     KinematicWorld,
     VirtualBus,
     VirtualServo,
-    baudrate_from_register,
     byte_time,
     encode_instruction,
 )

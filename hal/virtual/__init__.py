@@ -13,12 +13,7 @@ from hal.virtual.protocol1 import (
     encode_status,
 )
 from hal.virtual.pty_server import PtyServer
-from hal.virtual.servo import (
-    VirtualServo,
-    baud_matches,
-    baudrate_from_register,
-    register_from_baudrate,
-)
+from hal.virtual.servo import VirtualServo
 
 __all__ = [
     "DriveCommand",
@@ -35,11 +30,8 @@ __all__ = [
     "VirtualBus",
     "VirtualServo",
     "World",
-    "baud_matches",
-    "baudrate_from_register",
     "byte_time",
     "checksum",
     "encode_instruction",
     "encode_status",
-    "register_from_baudrate",
 ]

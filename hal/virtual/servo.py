@@ -75,6 +75,7 @@ from __future__ import annotations
 import logging
 import math
 
+from hal.baud import baudrate_from_register, register_from_baudrate
 from hal.control_table import ControlTable, Register, control_table
 from hal.errors import (
     AngleLimitError,
@@ -104,19 +105,14 @@ from hal.virtual.protocol1 import (
 from hal.virtual.thermal import ThermalModel
 
 __all__ = [
-    "BAUD_TOLERANCE",
     "DEFAULT_OVERLOAD_TIME_S",
     "OVERLOAD_TORQUE_FRACTION",
     "VirtualServo",
-    "baud_matches",
-    "baudrate_from_register",
-    "register_from_baudrate",
 ]
 
 _log = logging.getLogger(__name__)
 
-BAUD_TOLERANCE = 0.03
-"""Relative baud-rate mismatch (3 %) up to which a UART still reads the bytes."""
+
 
 OVERLOAD_TORQUE_FRACTION = 0.95
 """Fraction of the torque cap (Torque Limit x stall torque) at which a blocked shaft stalls."""
@@ -124,7 +120,6 @@ OVERLOAD_TORQUE_FRACTION = 0.95
 DEFAULT_OVERLOAD_TIME_S = 1.0
 """Seconds (simulated) a stall must last before the Overload bit is raised."""
 
-_SPECIAL_BAUDS = {250: 2_250_000, 251: 2_500_000, 252: 3_000_000}
 _STATIC_POSITION = 2048  # shaft position (ticks) of a servo without a joint model
 _DEFAULT_VOLTAGE = 120  # 0.1 V
 _FULL_SCALE = 1023  # Torque Limit / Max Torque full scale
@@ -134,28 +129,6 @@ _DRIVE_REGISTERS = frozenset(
     {"goal_position", "moving_speed", "torque_limit", "torque_enable", "p_gain", "i_gain", "d_gain"}
 )
 _RPM_TO_RAD_S = 2 * math.pi / 60
-
-
-def baudrate_from_register(value: int) -> int:
-    """Bits per second of a Baud Rate register value (0..252)."""
-    if value in _SPECIAL_BAUDS:
-        return _SPECIAL_BAUDS[value]
-    if 0 <= value <= 249:
-        return round(2_000_000 / (value + 1))
-    raise ValueError(f"Baud Rate register value must be 0..252, got {value}")
-
-
-def baud_matches(actual: float, nominal: float) -> bool:
-    """Whether a UART at ``actual`` bps reads bytes sent at ``nominal`` bps."""
-    return abs(actual - nominal) <= BAUD_TOLERANCE * nominal
-
-
-def register_from_baudrate(bps: int) -> int:
-    """The Baud Rate register value closest to ``bps``; ValueError if none is within 3 %."""
-    best = min(range(253), key=lambda v: abs(baudrate_from_register(v) - bps))
-    if not baud_matches(baudrate_from_register(best), bps):
-        raise ValueError(f"no Dynamixel baud rate is within 3 % of {bps} bps")
-    return best
 
 
 class VirtualServo:

@@ -5,10 +5,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from hal.baud import register_from_baudrate
 from hal.bus import Bus
 from hal.control_table import control_table
 from hal.errors import NicuArmError
-from hal.virtual.servo import register_from_baudrate
 from nicu_arm.calibrate import write_firmware_limits
 from nicu_arm.calibration import load_calibration
 from nicu_arm.cli.port_option import add_port_argument, open_bus
