@@ -10,9 +10,14 @@ Rules every transaction follows:
   built on it: the SDK itself is not thread-safe).
 - ``comm_result`` is checked before any returned data is used.
 - A missing (timeout) or corrupted (bad checksum, truncated, wrong length) status packet is retried
-  up to ``retries`` attempts in total, clearing the port's input before each new attempt so that a
-  late or partial reply cannot be mistaken for the next one. Error bits set by the servo are never
-  retried: the servo answered, and said no.
+  up to ``retries`` attempts in total. Before each new attempt the bus re-synchronises: it lets
+  the failed attempt's packet timeout run out, discarding whatever arrives meanwhile (the rest
+  of a bulk read's reply chain after a corrupt reply is still on the wire), then clears the
+  port's input, so that a late or partial reply cannot be mistaken for the next one. Error bits
+  set by the servo are never retried: the servo answered, and said no.
+- Every failed attempt is counted in :attr:`Bus.fault_counts` (``timeout``, ``corrupt``), as is
+  every transaction that succeeded only after a retry (``recovered``) and every one that ran out
+  of attempts (``gave_up``), so a long run can report the faults it rode through.
 - Results map to typed errors: :class:`~hal.errors.BusTimeoutError`,
   :class:`~hal.errors.ChecksumError` / :class:`~hal.errors.ProtocolError`, and
   :func:`~hal.errors.servo_error_from_bits` for a non-zero error byte.
@@ -54,6 +59,7 @@ from hal.ports import open_port
 
 __all__ = [
     "BROADCAST_ID",
+    "BUS_FAULT_KINDS",
     "DEFAULT_SCAN_BAUDRATES",
     "SUPPORTED_BAUDRATES",
     "Bus",
@@ -80,6 +86,9 @@ DEFAULT_SCAN_BAUDRATES: tuple[int, ...] = (
 )
 """MX baud rates the SDK can set, likeliest first (Baud Rate register 1, 34, 16, 0, 252, 207, 3,
 251)."""
+
+BUS_FAULT_KINDS = ("timeout", "corrupt", "recovered", "gave_up")
+"""The keys of :attr:`Bus.fault_counts`."""
 
 _INST_PING = 0x01
 _INST_READ = 0x02
@@ -241,6 +250,8 @@ class Bus:
         self._ph = Protocol1PacketHandler()
         self._lock = _lock_for(port)
         self.retries = retries
+        self.fault_counts: dict[str, int] = dict.fromkeys(BUS_FAULT_KINDS, 0)
+        """Failed attempts by cause, recovered and abandoned transactions (module docstring)."""
         with self._lock:
             if not port.is_open or port.getBaudRate() != baudrate:
                 self._set_baudrate(baudrate)
@@ -311,17 +322,31 @@ class Bus:
             failure: _RetryableError | None = None
             for number in range(1, tries + 1):
                 if number > 1:
-                    self._port.clearPort()  # re-synchronise: drop late or partial replies
+                    self._resynchronise()
                 try:
-                    return attempt()
+                    result = attempt()
                 except _RetryableError as retry:
                     failure = retry
+                    cause = "timeout" if retry.result == COMM_RX_TIMEOUT else "corrupt"
+                    self.fault_counts[cause] += 1
                     logger.debug(
                         "%s %s: attempt %d/%d failed: %s %s", what, self._describe(servo_id),
                         number, tries, self._ph.getTxRxResult(retry.result), retry.detail,
                     )
+                    continue
+                if failure is not None:
+                    self.fault_counts["recovered"] += 1
+                return result
             assert failure is not None
+            self.fault_counts["gave_up"] += 1
             raise self._failure_error(what, servo_id, failure, tries)
+
+    def _resynchronise(self) -> None:
+        """Let the last packet timeout run out, discarding reply bytes, then clear the input."""
+        port = self._port
+        while not port.isPacketTimeout():
+            port.readPort(max(port.getBytesAvailable(), 1))
+        port.clearPort()
 
     def _failure_error(
         self, what: str, servo_id: int, failure: _RetryableError, tries: int

@@ -25,6 +25,7 @@ __all__ = [
     "ServoPhysics",
     "control_table",
     "control_table_for_model_number",
+    "describe_yaml_error",
     "known_models",
     "load_control_table",
 ]
@@ -220,7 +221,7 @@ def load_control_table(path: str | Path) -> ControlTable:
     except OSError as error:
         raise ConfigError(path_text, "(file)", f"cannot read: {error.strerror}") from error
     except yaml.YAMLError as error:
-        raise ConfigError(path_text, "(file)", f"not valid YAML: {error}") from error
+        raise ConfigError(path_text, "(file)", describe_yaml_error(error)) from error
     if not isinstance(document, dict):
         raise ConfigError(path_text, "(top level)", "expected a mapping")
     model = _require(document, "model", (str,), path_text, "")
@@ -297,3 +298,12 @@ def control_table_for_model_number(model_number: int) -> ControlTable | None:
         if table.model_number == model_number:
             return table
     return None
+
+
+def describe_yaml_error(error: Exception) -> str:
+    """A one-line description of a ``yaml.YAMLError``: what was wrong and where (line, column)."""
+    problem = getattr(error, "problem", None) or str(error).splitlines()[0]
+    mark = getattr(error, "problem_mark", None)
+    where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+    context = getattr(error, "context", None)
+    return f"not valid YAML{where}: {problem}" + (f" ({context})" if context else "")

@@ -13,7 +13,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import BinaryIO
 
-__all__ = ["atomic_write", "atomic_write_bytes", "atomic_write_text"]
+__all__ = ["atomic_write", "atomic_write_bytes", "atomic_write_text", "remove_stale_temporaries"]
 
 
 def atomic_write(path: str | Path, write: Callable[[BinaryIO], object]) -> None:
@@ -45,3 +45,16 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
 def atomic_write_text(path: str | Path, text: str) -> None:
     """Create or replace ``path`` atomically with ``text`` (UTF-8)."""
     atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def remove_stale_temporaries(directory: str | Path, names: list[str]) -> int:
+    """Delete the temporary files a killed writer left for ``names`` in ``directory``.
+
+    Only for a directory no other process is writing to. Returns how many were removed.
+    """
+    removed = 0
+    for name in names:
+        for stale in Path(directory).glob(f".{name}.*"):
+            stale.unlink(missing_ok=True)
+            removed += 1
+    return removed

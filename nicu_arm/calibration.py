@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from hal.control_table import describe_yaml_error
 from hal.errors import ConfigError, NicuArmError
 from nicu_arm.atomic import atomic_write_text
 from nicu_arm.robot_config import RobotConfig
@@ -152,7 +153,7 @@ def load_calibration(path: str | Path) -> Calibration:
     except OSError as error:
         raise ConfigError(text, "(file)", f"cannot read: {error.strerror}") from error
     except yaml.YAMLError as error:
-        raise ConfigError(text, "(file)", f"not valid YAML: {error}") from error
+        raise ConfigError(text, "(file)", describe_yaml_error(error)) from error
     if not isinstance(document, dict):
         raise ConfigError(text, "(top level)", "expected a mapping")
     for key in ("robot", "backend", "joints"):

@@ -15,7 +15,7 @@ from typing import Any
 import yaml
 
 from firmware_config import ROBOTS_DIR
-from hal.control_table import known_models
+from hal.control_table import describe_yaml_error, known_models
 from hal.errors import ConfigError
 from urdf import URDF_DIR
 
@@ -206,7 +206,7 @@ def load_robot(name_or_path: str | Path) -> RobotConfig:
     except OSError as error:
         raise ConfigError(text, "(file)", f"cannot read: {error.strerror}") from error
     except yaml.YAMLError as error:
-        raise ConfigError(text, "(file)", f"not valid YAML: {error}") from error
+        raise ConfigError(text, "(file)", describe_yaml_error(error)) from error
     if not isinstance(document, dict):
         raise ConfigError(text, "(top level)", "expected a mapping")
     raw_joints = _get(document, "joints", (list,), text, "")

@@ -1,7 +1,9 @@
 """The ``nicu-arm`` command line: one module per subcommand, each with ``register`` and ``run``.
 
 ``main(argv)`` returns the exit code, so tests call it in-process. Errors this project raises on
-purpose become one line on stderr and exit code 1; they never reach the user as a traceback.
+purpose become one line on stderr and exit code 1; they never reach the user as a traceback. A
+command line argparse cannot parse (an unknown option, ``reach abc 0 0``) is one line too, with
+exit code 2 (:class:`UsageError`).
 """
 
 from __future__ import annotations
@@ -11,11 +13,30 @@ import logging
 import sys
 from collections.abc import Sequence
 from types import ModuleType
+from typing import NoReturn
 
 from hal.errors import NicuArmError
 from nicu_arm import __version__
 
-__all__ = ["build_parser", "main"]
+__all__ = ["UsageError", "build_parser", "main"]
+
+EXIT_USAGE = 2
+
+
+class UsageError(NicuArmError):
+    """The command line does not parse; ``prog`` is the (sub)command it was meant for."""
+
+    def __init__(self, prog: str, message: str) -> None:
+        self.prog = prog
+        super().__init__(message)
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser that raises :class:`UsageError` instead of printing usage and exiting
+    (sub-parsers are of the same class)."""
+
+    def error(self, message: str) -> NoReturn:
+        raise UsageError(self.prog, message)
 
 
 def _subcommand_modules() -> list[ModuleType]:
@@ -25,7 +46,7 @@ def _subcommand_modules() -> list[ModuleType]:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="nicu-arm",
         description=(
             "Teach a Dynamixel MX arm to reach points by goal babbling, on the real arm "
@@ -44,7 +65,11 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line with ``argv`` (default: ``sys.argv[1:]``); returns the exit code."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except UsageError as error:
+        print(f"{error.prog}: error: {error} (see `{error.prog} --help`)", file=sys.stderr)
+        return EXIT_USAGE
     logging.basicConfig(
         level=logging.DEBUG if args.verbose else logging.WARNING,
         format="%(levelname)s %(name)s: %(message)s",

@@ -14,6 +14,8 @@ from typing import Any
 from tqdm import tqdm
 
 from hal.errors import NicuArmError
+from hal.virtual.faults import FaultInjector, parse_fault_spec
+from nicu_arm.atomic import remove_stale_temporaries
 from nicu_arm.backends import open_session
 from nicu_arm.learning import METHODS, BabblingRun, Progress, make_method
 from nicu_arm.learning.arm_adapter import LearnedJoints
@@ -22,9 +24,13 @@ from nicu_arm.learning.run import CHECKPOINT_FILE
 from nicu_arm.paths import runs_dir
 from nicu_arm.robot_config import load_robot
 
-__all__ = ["register", "run"]
+__all__ = ["format_faults", "register", "run"]
 
 DEFAULT_SAMPLES = 10000
+OUTPUT_FILES = [
+    "checkpoint.npz", "checkpoint.json", "weights.npz", "curve.csv", "curve.png",
+    "workspace.png", "fixed_errors.png", "run.json",
+]
 
 
 class _InterruptedError(Exception):
@@ -72,6 +78,20 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument(
         "--calibration", type=Path, help="calibration file (default: the backend's default)"
     )
+    parser.add_argument(
+        "--checkpoint-every",
+        type=int,
+        metavar="N",
+        help="write checkpoint.npz every N samples (default: every 500 lines, or 5000 samples "
+        "for methods without lines); a crash repeats at most N samples",
+    )
+    parser.add_argument(
+        "--faults",
+        metavar="SPEC",
+        help="--backend sim only: inject seeded bus faults while babbling, e.g. "
+        "'drop=0.01,corrupt=0.001,seed=7' (grammar as for `nicu-arm virtual-bus --faults`; "
+        "times on the simulator's clock)",
+    )
     parser.set_defaults(run=run)
 
 
@@ -101,6 +121,12 @@ def _latest_run(robot: str) -> Path:
     return runs[-1]
 
 
+def format_faults(counts: dict[str, int]) -> str:
+    """``kind n, kind n`` for the faults that happened, or ``none``."""
+    seen = [f"{kind} {n}" for kind, n in sorted(counts.items()) if n]
+    return ", ".join(seen) or "none"
+
+
 def _describe(progress: Progress) -> dict[str, str]:
     if progress.evaluation is None:
         return {}
@@ -111,6 +137,11 @@ def run(args: argparse.Namespace) -> int:
     robot = load_robot(args.robot)
     if args.samples < 1:
         raise NicuArmError(f"--samples must be at least 1, got {args.samples}")
+    if args.checkpoint_every is not None and args.checkpoint_every < 1:
+        raise NicuArmError(f"--checkpoint-every must be at least 1, got {args.checkpoint_every}")
+    if args.faults is not None and args.backend != "sim":
+        raise NicuArmError("--faults needs --backend sim (on hardware the faults are real)")
+    faults = None if args.faults is None else parse_fault_spec(args.faults)
     out: Path = (
         args.out
         or (_latest_run(robot.name) if args.resume else None)
@@ -120,23 +151,31 @@ def run(args: argparse.Namespace) -> int:
         raise NicuArmError(f"no checkpoint in {out} to resume: drop --resume to start a new run")
     if not args.resume and (out / CHECKPOINT_FILE).is_file():
         raise NicuArmError(f"{out} already holds a run: add --resume to continue it, or pick --out")
+    if out.is_dir():  # a run killed while writing leaves its temporary files behind
+        remove_stale_temporaries(out, OUTPUT_FILES)
     with open_session(
         robot, args.backend, port=args.port, calibration_file=args.calibration
     ) as session:
+        if faults is not None and session.hardware is not None:
+            FaultInjector(faults).install(session.hardware.bus)
         arm = LearnedJoints(session.arm)
         evaluator = evaluator_for(robot, arm.joint_ranges)
+        options: dict[str, Any] = {}
+        if args.checkpoint_every is not None:
+            options["checkpoint_every"] = args.checkpoint_every
         if args.resume:
-            babbling = BabblingRun.resume(out, arm, evaluator)
+            babbling = BabblingRun.resume(out, arm, evaluator, **options)
             print(f"resuming {out} at {babbling.samples} samples", file=sys.stderr)
         else:
             method = make_method(args.method, arm.joint_ranges, arm.home, seed=args.seed)
-            babbling = BabblingRun(arm, method, evaluator, checkpoint_dir=out)
+            babbling = BabblingRun(arm, method, evaluator, checkpoint_dir=out, **options)
         request: dict[str, Any] = {
             "robot": robot.name,
             "backend": args.backend,
             "method": babbling.method.name,
             "seed": args.seed,
             "calibration_file": str(session.calibration_file),
+            "injected_faults": args.faults,
         }
         calibration = session.calibration.to_document()
         bar = tqdm(total=args.samples, unit="sample", desc=f"babble {robot.name}", file=sys.stderr)
@@ -170,6 +209,7 @@ def run(args: argparse.Namespace) -> int:
         f"{name} {stats.mean:.1f} mm" for name, stats in sorted(babbling.last_evaluation.items())
     )
     print(f"{babbling.samples} samples, {babbling.failures} failed measurements skipped")
+    print(f"faults: {format_faults(babbling.fault_counts())}")
     if summary:
         print(f"mean error: {summary}")
     print(f"weights: {weights}")

@@ -90,6 +90,8 @@ def read_goals(path: Path) -> list[np.ndarray]:
             raise NicuArmError(f"{path}:{number}: expected x,y,z numbers, got {line!r}") from None
         if len(values) != 3:
             raise NicuArmError(f"{path}:{number}: expected 3 values x,y,z, got {len(values)}")
+        if not all(math.isfinite(v) for v in values):
+            raise NicuArmError(f"{path}:{number}: expected finite x,y,z in metres, got {line!r}")
         goals.append(np.array(values))
     if not goals:
         raise NicuArmError(f"{path} holds no goals (one 'x,y,z' per line, metres)")
@@ -104,6 +106,8 @@ def _goals(args: argparse.Namespace) -> list[np.ndarray]:
         return read_goals(args.file)
     if any(v is None for v in given):
         raise NicuArmError("give the goal as X Y Z in metres (or --file goals.csv)")
+    if not all(math.isfinite(v) for v in given):
+        raise NicuArmError(f"goal {given} is not a finite point (X Y Z in metres)")
     return [np.array(given, dtype=float)]
 
 

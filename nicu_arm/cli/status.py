@@ -55,6 +55,7 @@ def run(args: argparse.Namespace) -> int:
     robot = load_robot(args.robot)
     bus = open_bus(args.port, args.baud or robot.bus.baudrate)
     healthy = True
+    silent = 0
     print(_HEADER)
     try:
         for joint in robot.joints:
@@ -65,6 +66,7 @@ def run(args: argparse.Namespace) -> int:
             except BusTimeoutError:
                 print(_problem_row(joint, f"no answer at {bus.baudrate} bps"))
                 healthy = False
+                silent += 1
                 continue
             except (WrongModelError, BusError) as error:
                 print(_problem_row(joint, f"error: {error}"))
@@ -74,4 +76,9 @@ def run(args: argparse.Namespace) -> int:
             healthy = healthy and status.error_bits == 0
     finally:
         bus.close()
+    if silent == len(robot.joints):
+        raise BusTimeoutError(
+            f"no servo of {robot.name!r} answered at {bus.baudrate} bps on {args.port}: wrong "
+            f"baud rate or port? find the servos with `nicu-arm scan --port {args.port}`"
+        )
     return 0 if healthy else 1

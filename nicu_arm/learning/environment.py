@@ -11,7 +11,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from hal.errors import NicuArmError
+from hal.errors import NicuArmError, OverloadError
 
 __all__ = ["BabblingArm", "GuardedArm", "Sample"]
 
@@ -48,16 +48,28 @@ class Sample:
 class GuardedArm:
     """Wraps a :class:`BabblingArm`: clips commands, skips failed measurements, counts them.
 
-    :meth:`move` returns ``None`` for a failed measurement (the caller must not train on it)
-    and re-raises the error after ``max_consecutive_failures`` failures in a row.
+    The policy: a move that raises :class:`~hal.errors.NicuArmError` was not measured cleanly,
+    so :meth:`move` returns ``None`` and the caller must not train on it; it is counted in
+    ``failures`` and by error class in ``skipped``. A move whose readings needed bus retries but
+    ended clean is a good sample (the retries are the bus's business). The error is re-raised,
+    which stops the run, after ``max_consecutive_failures`` failures in a row, or at once for
+    the errors in ``stop_on`` (default: a servo's latched overload, which only a person who
+    removes the obstruction can clear).
     """
 
-    def __init__(self, arm: BabblingArm, max_consecutive_failures: int = 10) -> None:
+    def __init__(
+        self,
+        arm: BabblingArm,
+        max_consecutive_failures: int = 10,
+        stop_on: tuple[type[NicuArmError], ...] = (OverloadError,),
+    ) -> None:
         self.arm = arm
         self.joint_ranges = np.asarray(arm.joint_ranges, dtype=float)
         self.home = np.asarray(arm.home, dtype=float)
         self.max_consecutive_failures = max_consecutive_failures
+        self.stop_on = stop_on
         self.failures = 0
+        self.skipped: dict[str, int] = {}
         self.consecutive_failures = 0
         self.moves = 0
 
@@ -69,7 +81,11 @@ class GuardedArm:
         except NicuArmError as error:
             self.failures += 1
             self.consecutive_failures += 1
+            kind = type(error).__name__
+            self.skipped[kind] = self.skipped.get(kind, 0) + 1
             log.warning("measurement failed (%d in a row): %s", self.consecutive_failures, error)
+            if isinstance(error, self.stop_on):
+                raise
             if self.consecutive_failures >= self.max_consecutive_failures:
                 raise
             return None

@@ -7,12 +7,14 @@ positions come from a ground-truth ``forward``; errors are Euclidean distances, 
 from __future__ import annotations
 
 import csv
+import io
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
+from nicu_arm.atomic import atomic_write_text
 from nicu_arm.learning.test_sets import ForwardFn, seen_set
 
 __all__ = ["CurvePoint", "ErrorStats", "Evaluator", "LearningCurve", "errors_mm", "summarise"]
@@ -90,10 +92,11 @@ class LearningCurve:
     def write_csv(self, path: str | Path) -> Path:
         """Write the curve as CSV with a header row; returns the path."""
         path = Path(path)
-        with path.open("w", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=self.fields)
-            writer.writeheader()
-            writer.writerows(self.rows())
+        buffer = io.StringIO(newline="")
+        writer = csv.DictWriter(buffer, fieldnames=self.fields)
+        writer.writeheader()
+        writer.writerows(self.rows())
+        atomic_write_text(path, buffer.getvalue())
         return path
 
 

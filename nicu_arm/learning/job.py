@@ -8,7 +8,9 @@ the hand, in millimetres.
 A run directory holds ``checkpoint.npz`` (resumable state), ``weights.npz`` (the model),
 ``curve.csv`` and ``curve.png`` (error vs samples for the fixed, seen and dense sets),
 ``workspace.png`` (reached positions, three projections), ``fixed_errors.png`` (per-point errors on
-the fixed set, green ≤ 4 cm, red above) and ``run.json`` (what was asked for).
+the fixed set, green ≤ 4 cm, red above) and ``run.json`` (what was asked for, and the faults seen
+by kind). Every file is written atomically (:mod:`nicu_arm.atomic`): a crash leaves the old file
+or the new one.
 """
 
 from __future__ import annotations
@@ -108,6 +110,7 @@ def write_outputs(
         "samples": run.samples,
         "lines": run.method.lines,
         "failures": run.failures,
+        "faults": run.fault_counts(),
         "last_evaluation": {k: v.__dict__ for k, v in run.last_evaluation.items()},
     }
     atomic_write_text(directory / RUN_FILE, json.dumps(summary, indent=2))

@@ -89,14 +89,29 @@ def save_model(
 
 
 def load_model(path: str | Path) -> TrainedModel:
-    """Load a model file written by :func:`save_model` (no pickle)."""
+    """Load a model file written by :func:`save_model` (no pickle).
+
+    Raises :class:`~hal.errors.ConfigError` naming the file and the field for a file that is
+    missing, truncated, of another format, or whose weights do not fit its network description.
+    """
     arrays, meta = read_npz(path)
+    text = str(path)
     if meta.get("format") != FORMAT:
-        raise ConfigError(str(path), "format", f"expected {FORMAT!r}, got {meta.get('format')!r}")
-    net = MLP.from_config(
-        meta["network"], {k[4:]: v for k, v in arrays.items() if k.startswith("net/")}
-    )
-    inverse = InverseModel(
-        net, np.array(meta["joint_ranges"]), np.array(meta["input_offset"]), meta["input_scale"]
-    )
+        raise ConfigError(text, "format", f"expected {FORMAT!r}, got {meta.get('format')!r}")
+    for key in ("network", "joint_ranges", "input_offset", "input_scale"):
+        if key not in meta:
+            raise ConfigError(text, key, "missing")
+    try:
+        net = MLP.from_config(
+            meta["network"], {k[4:]: v for k, v in arrays.items() if k.startswith("net/")}
+        )
+        inverse = InverseModel(
+            net, np.array(meta["joint_ranges"], dtype=float), np.array(meta["input_offset"],
+                                                                       dtype=float),
+            float(meta["input_scale"]),
+        )
+    except (KeyError, TypeError, ValueError) as error:
+        raise ConfigError(
+            text, "network", f"the weights do not fit the network description: {error}"
+        ) from error
     return TrainedModel(inverse, meta, arrays.get("explored", np.empty((0, 3))))

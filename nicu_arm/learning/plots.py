@@ -1,7 +1,8 @@
 """Figures of a babbling run as PNG files. Positions in metres, robot base frame.
 
 Figures are built with :class:`matplotlib.figure.Figure` and rendered by the Agg canvas, without
-pyplot, so plotting never touches a display or the global backend.
+pyplot, so plotting never touches a display or the global backend. Files are written
+atomically (:mod:`nicu_arm.atomic`): a crash while saving leaves the old picture or the new one.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from nicu_arm.atomic import atomic_write
 from nicu_arm.learning.evaluation import LearningCurve
 
 __all__ = ["plot_fixed_errors", "plot_learning_curve", "plot_workspace"]
@@ -70,8 +72,7 @@ def plot_fixed_errors(
 
 def _save(fig: Figure, path: str | Path) -> Path:
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     FigureCanvasAgg(fig)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    atomic_write(path, lambda stream: fig.savefig(stream, format="png", dpi=110))
     return path

@@ -4,9 +4,17 @@
 successful movements (failed measurements are skipped and counted, not trained on), evaluates
 every ``eval_every_lines`` lines (every ``eval_every_samples`` samples for methods without
 lines) and at the end, and checkpoints to ``checkpoint_dir`` every ``checkpoint_every_lines``
-lines (``checkpoint_every_samples`` without lines). ``save_checkpoint`` is also what the CLI
-calls on Ctrl-C. ``BabblingRun.resume(dir, arm, evaluator)`` continues identically when the arm
-is deterministic. Libraries do not print: progress goes to the callback.
+lines (``checkpoint_every_samples`` without lines; ``checkpoint_every`` samples for any method
+when given). ``save_checkpoint`` is also what the CLI calls on Ctrl-C.
+``BabblingRun.resume(dir, arm, evaluator)`` continues identically when the arm is deterministic.
+Libraries do not print: progress goes to the callback.
+
+Faults: :meth:`BabblingRun.fault_counts` counts the faults seen by kind over the whole run
+(resumes included): ``skipped_<Error>`` for samples not trained on (see
+:class:`~nicu_arm.learning.environment.GuardedArm`), plus whatever the arm reports through an
+optional ``fault_counts()`` method (bus retries, power losses, cool-downs: see
+:class:`~nicu_arm.learning.arm_adapter.LearnedJoints`). They go into ``checkpoint.npz``, the
+summary ``checkpoint.json`` and the job's ``run.json``.
 """
 
 from __future__ import annotations
@@ -65,8 +73,11 @@ class BabblingRun:
         checkpoint_dir: str | Path | None = None,
         checkpoint_every_lines: int = 500,
         checkpoint_every_samples: int = 5000,
+        checkpoint_every: int | None = None,
         max_consecutive_failures: int = 10,
     ) -> None:
+        if checkpoint_every is not None and checkpoint_every < 1:
+            raise ValueError(f"checkpoint_every must be at least 1 sample, got {checkpoint_every}")
         self.arm = GuardedArm(arm, max_consecutive_failures)
         if not np.allclose(self.arm.joint_ranges, method.joint_ranges):
             raise ValueError("the method was built for other joint ranges than the arm's")
@@ -77,12 +88,16 @@ class BabblingRun:
         self.checkpoint_dir = None if checkpoint_dir is None else Path(checkpoint_dir)
         self.checkpoint_every_lines = checkpoint_every_lines
         self.checkpoint_every_samples = checkpoint_every_samples
+        self.checkpoint_every = checkpoint_every
         self.samples = 0
         self.reached = ReplayBuffer(len(method.joint_ranges))
         self.curve = LearningCurve()
         self.last_evaluation: dict[str, ErrorStats] = {}
         self._evaluated_at = -1  # the counter (lines or samples) at the last evaluation
         self._checkpointed_at = 0
+        self._checkpointed_samples = 0
+        self._fault_base: dict[str, int] = {}  # counts of the run before this process resumed it
+        self._arm_faults_at_start = _arm_fault_counts(arm)
 
     @property
     def failures(self) -> int:
@@ -92,15 +107,33 @@ class BabblingRun:
     def _counter(self) -> int:
         return self.method.lines if self.method.uses_lines else self.samples
 
+    def fault_counts(self) -> dict[str, int]:
+        """Faults seen so far by kind, over the whole run (see the module docstring)."""
+        counts = dict(self._fault_base)
+        current = {f"skipped_{kind}": n for kind, n in self.arm.skipped.items()}
+        start = self._arm_faults_at_start
+        for kind, n in _arm_fault_counts(self.arm.arm).items():
+            current[kind] = current.get(kind, 0) + n - start.get(kind, 0)
+        for kind, n in current.items():
+            counts[kind] = counts.get(kind, 0) + n
+        return dict(sorted(counts.items()))
+
+    def _checkpoint_due(self) -> bool:
+        if self.checkpoint_dir is None:
+            return False
+        if self.checkpoint_every is not None:
+            return self.samples - self._checkpointed_samples >= self.checkpoint_every
+        every = (
+            self.checkpoint_every_lines if self.method.uses_lines else self.checkpoint_every_samples
+        )
+        return self._counter() - self._checkpointed_at >= every
+
     # -- running ----------------------------------------------------------------------------
 
     def run(self, n_samples: int, progress_callback: ProgressCallback | None = None) -> None:
         """Make ``n_samples`` more successful movements, learning from each."""
         target = self.samples + n_samples
         eval_every = self.eval_every_lines if self.method.uses_lines else self.eval_every_samples
-        ckpt_every = (
-            self.checkpoint_every_lines if self.method.uses_lines else self.checkpoint_every_samples
-        )
         while self.samples < target:
             sample = self.method.step(self.arm)
             if sample is None:
@@ -111,7 +144,8 @@ class BabblingRun:
             evaluation = None
             if counter and counter % eval_every == 0 and counter != self._evaluated_at:
                 evaluation = self.evaluate()
-            if self.checkpoint_dir is not None and counter - self._checkpointed_at >= ckpt_every:
+            if self._checkpoint_due():
+                assert self.checkpoint_dir is not None
                 self.save_checkpoint(self.checkpoint_dir)
             if progress_callback is not None:
                 progress_callback(
@@ -156,6 +190,7 @@ class BabblingRun:
             "samples": self.samples,
             "failures": self.arm.failures,
             "moves": self.arm.moves,
+            "faults": self.fault_counts(),
             "curve": self.curve.rows(),
             "evaluated_at": self._evaluated_at,
             "evaluator_rng": None
@@ -166,6 +201,7 @@ class BabblingRun:
                 "eval_every_samples": self.eval_every_samples,
                 "checkpoint_every_lines": self.checkpoint_every_lines,
                 "checkpoint_every_samples": self.checkpoint_every_samples,
+                "checkpoint_every": self.checkpoint_every,
                 "max_consecutive_failures": self.arm.max_consecutive_failures,
             },
         }
@@ -175,10 +211,12 @@ class BabblingRun:
             "samples": self.samples,
             "lines": self.method.lines,
             "failures": self.arm.failures,
+            "faults": self.fault_counts(),
             "last_evaluation": {k: v.__dict__ for k, v in self.last_evaluation.items()},
         }
         atomic_write_bytes(directory / SUMMARY_FILE, json.dumps(summary, indent=2).encode())
         self._checkpointed_at = self._counter()
+        self._checkpointed_samples = self.samples
         log.info("checkpoint at %d samples written to %s", self.samples, path)
         return path
 
@@ -210,6 +248,8 @@ class BabblingRun:
         run.curve = LearningCurve.from_rows(meta["curve"])
         run._evaluated_at = int(meta["evaluated_at"])
         run._checkpointed_at = run._counter()
+        run._checkpointed_samples = run.samples
+        run._fault_base = {str(k): int(v) for k, v in meta.get("faults", {}).items()}
         if evaluator is not None and meta["evaluator_rng"] is not None:
             evaluator.rng.bit_generator.state = meta["evaluator_rng"]
         return run
@@ -243,3 +283,9 @@ class BabblingRun:
             home=self.method.home,
             explored=reached[keep] if len(reached) else None,
         )
+
+
+def _arm_fault_counts(arm: object) -> dict[str, int]:
+    """The arm's own fault counts, if it reports any (``fault_counts()``)."""
+    report = getattr(arm, "fault_counts", None)
+    return dict(report()) if callable(report) else {}
