@@ -14,10 +14,9 @@ from itertools import pairwise
 from pathlib import Path
 from typing import Any, Literal
 
-import yaml
-
 from firmware_config import CONTROL_TABLES_DIR
 from hal.errors import ConfigError
+from hal.yaml_file import load_mapping
 
 __all__ = [
     "ControlTable",
@@ -25,7 +24,6 @@ __all__ = [
     "ServoPhysics",
     "control_table",
     "control_table_for_model_number",
-    "describe_yaml_error",
     "known_models",
     "load_control_table",
 ]
@@ -215,15 +213,7 @@ def load_control_table(path: str | Path) -> ControlTable:
     wrong type, a duplicate name, or two registers whose address ranges overlap.
     """
     path_text = str(path)
-    try:
-        with open(path, encoding="utf-8") as stream:
-            document = yaml.safe_load(stream)
-    except OSError as error:
-        raise ConfigError(path_text, "(file)", f"cannot read: {error.strerror}") from error
-    except yaml.YAMLError as error:
-        raise ConfigError(path_text, "(file)", describe_yaml_error(error)) from error
-    if not isinstance(document, dict):
-        raise ConfigError(path_text, "(top level)", "expected a mapping")
+    document = load_mapping(path)
     model = _require(document, "model", (str,), path_text, "")
     model_number = _require(document, "model_number", (int,), path_text, "")
     protocol = float(_require(document, "protocol", (int, float), path_text, ""))
@@ -298,12 +288,3 @@ def control_table_for_model_number(model_number: int) -> ControlTable | None:
         if table.model_number == model_number:
             return table
     return None
-
-
-def describe_yaml_error(error: Exception) -> str:
-    """A one-line description of a ``yaml.YAMLError``: what was wrong and where (line, column)."""
-    problem = getattr(error, "problem", None) or str(error).splitlines()[0]
-    mark = getattr(error, "problem_mark", None)
-    where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-    context = getattr(error, "context", None)
-    return f"not valid YAML{where}: {problem}" + (f" ({context})" if context else "")

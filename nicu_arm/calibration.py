@@ -23,8 +23,8 @@ from typing import Any
 import numpy as np
 import yaml
 
-from hal.control_table import describe_yaml_error
 from hal.errors import ConfigError, NicuArmError
+from hal.yaml_file import load_mapping
 from nicu_arm.atomic import atomic_write_text
 from nicu_arm.robot_config import RobotConfig
 
@@ -143,19 +143,12 @@ _JOINT_FIELDS = ("servo_id", "zero_tick", "direction", "min_tick", "max_tick")
 def load_calibration(path: str | Path) -> Calibration:
     """Read a calibration file; a missing file or bad field is a clear error."""
     text = str(path)
-    try:
-        document = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
+    if not Path(path).exists():
         raise CalibrationError(
             f"no calibration at {text}: run `nicu-arm calibrate` first "
             "(or pass --calibration FILE)"
-        ) from None
-    except OSError as error:
-        raise ConfigError(text, "(file)", f"cannot read: {error.strerror}") from error
-    except yaml.YAMLError as error:
-        raise ConfigError(text, "(file)", describe_yaml_error(error)) from error
-    if not isinstance(document, dict):
-        raise ConfigError(text, "(top level)", "expected a mapping")
+        )
+    document = load_mapping(path)
     for key in ("robot", "backend", "joints"):
         if key not in document:
             raise ConfigError(text, key, "missing")

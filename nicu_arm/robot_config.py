@@ -12,11 +12,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from firmware_config import ROBOTS_DIR
-from hal.control_table import describe_yaml_error, known_models
+from hal.control_table import known_models
 from hal.errors import ConfigError
+from hal.yaml_file import load_mapping
 from urdf import URDF_DIR
 
 __all__ = [
@@ -201,14 +200,7 @@ def load_robot(name_or_path: str | Path) -> RobotConfig:
     """
     path = robot_config_path(name_or_path)
     text = str(path)
-    try:
-        document = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except OSError as error:
-        raise ConfigError(text, "(file)", f"cannot read: {error.strerror}") from error
-    except yaml.YAMLError as error:
-        raise ConfigError(text, "(file)", describe_yaml_error(error)) from error
-    if not isinstance(document, dict):
-        raise ConfigError(text, "(top level)", "expected a mapping")
+    document = load_mapping(path)
     raw_joints = _get(document, "joints", (list,), text, "")
     if not raw_joints:
         raise ConfigError(text, "joints", "expected at least one joint")

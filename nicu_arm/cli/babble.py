@@ -17,6 +17,7 @@ from hal.errors import NicuArmError
 from hal.virtual.faults import FaultInjector, parse_fault_spec
 from nicu_arm.atomic import remove_stale_temporaries
 from nicu_arm.backends import open_session
+from nicu_arm.cli.port_option import add_backend_arguments, add_robot_argument
 from nicu_arm.learning import METHODS, BabblingRun, Progress, make_method
 from nicu_arm.learning.arm_adapter import LearnedJoints
 from nicu_arm.learning.job import evaluator_for, new_run_dir, write_outputs
@@ -28,8 +29,14 @@ __all__ = ["format_faults", "register", "run"]
 
 DEFAULT_SAMPLES = 10000
 OUTPUT_FILES = [
-    "checkpoint.npz", "checkpoint.json", "weights.npz", "curve.csv", "curve.png",
-    "workspace.png", "fixed_errors.png", "run.json",
+    "checkpoint.npz",
+    "checkpoint.json",
+    "weights.npz",
+    "curve.csv",
+    "curve.png",
+    "workspace.png",
+    "fixed_errors.png",
+    "run.json",
 ]
 
 
@@ -49,9 +56,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
             "weights.npz, checkpoint.npz, curve.csv/png, workspace.png, fixed_errors.png."
         ),
     )
-    parser.add_argument("--robot", default="nicu", help="robot name or robot YAML (default: nicu)")
-    parser.add_argument("--backend", choices=["sim", "serial"], default="sim")
-    parser.add_argument("--port", help="serial device for --backend serial, e.g. /dev/ttyUSB0")
+    add_robot_argument(parser)
+    add_backend_arguments(parser)
     parser.add_argument(
         "--method",
         choices=sorted(METHODS),

@@ -16,6 +16,7 @@ from hal.errors import NicuArmError
 from hal.ports import open_port
 from nicu_arm.calibrate import JointSpan, calibrate, write_firmware_limits
 from nicu_arm.calibration import Calibration
+from nicu_arm.cli.port_option import add_backend_arguments, add_robot_argument
 from nicu_arm.paths import calibration_path
 from nicu_arm.render import render_pose
 from nicu_arm.robot_config import RobotConfig, load_robot
@@ -40,9 +41,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
             "a simulated person moves the joints and no input is needed."
         ),
     )
-    parser.add_argument("--robot", default="nicu", help="robot name or robot YAML (default: nicu)")
-    parser.add_argument("--backend", choices=["sim", "serial"], default="sim")
-    parser.add_argument("--port", help="serial device for --backend serial, e.g. /dev/ttyUSB0")
+    add_robot_argument(parser)
+    add_backend_arguments(parser)
     parser.add_argument(
         "--calibration",
         type=Path,

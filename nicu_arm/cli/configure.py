@@ -11,7 +11,7 @@ from hal.control_table import control_table
 from hal.errors import NicuArmError
 from nicu_arm.calibrate import write_firmware_limits
 from nicu_arm.calibration import load_calibration
-from nicu_arm.cli.port_option import add_port_argument, open_bus
+from nicu_arm.cli.port_option import add_port_argument, add_robot_argument, open_bus
 from nicu_arm.paths import calibration_path
 from nicu_arm.robot_config import JointConfig, RobotConfig, load_robot
 
@@ -35,7 +35,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         ),
     )
     add_port_argument(parser)
-    parser.add_argument("--robot", default="nicu", help="robot name or robot YAML (default: nicu)")
+    add_robot_argument(parser)
     parser.add_argument(
         "--assign-id",
         nargs=2,
@@ -125,6 +125,8 @@ def run(args: argparse.Namespace) -> int:
             write_firmware_limits(robot, bus, load_calibration(path))
             print(f"wrote CW/CCW Angle Limits from {path}")
         else:
-            print(f"no calibration at {path}: Angle Limits left as they are "
-                  "(run `nicu-arm calibrate`, which writes them)")
+            print(
+                f"no calibration at {path}: Angle Limits left as they are "
+                "(run `nicu-arm calibrate`, which writes them)"
+            )
     return 0

@@ -13,6 +13,7 @@ import numpy as np
 
 from hal.errors import NicuArmError
 from nicu_arm.backends import open_session
+from nicu_arm.cli.port_option import add_backend_arguments, add_robot_argument
 from nicu_arm.learning.job import latest_weights
 from nicu_arm.learning.model import TrainedModel, load_model
 from nicu_arm.reach import Reacher, ReachResult, check_model
@@ -41,12 +42,11 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("y", type=float, nargs="?", help="metres, base frame")
     parser.add_argument("z", type=float, nargs="?", help="metres, base frame")
     parser.add_argument("--file", type=Path, help="CSV of goals, one 'x,y,z' per line (metres)")
-    parser.add_argument("--robot", default="nicu", help="robot name or robot YAML (default: nicu)")
+    add_robot_argument(parser)
     parser.add_argument(
         "--weights", type=Path, help="weights.npz (default: the robot's most recent run)"
     )
-    parser.add_argument("--backend", choices=["sim", "serial"], default="sim")
-    parser.add_argument("--port", help="serial device for --backend serial, e.g. /dev/ttyUSB0")
+    add_backend_arguments(parser)
     parser.add_argument("--calibration", type=Path, help="calibration file (default: backend's)")
     parser.add_argument(
         "--open-loop", action="store_true", help="one move, no corrections from the measured error"

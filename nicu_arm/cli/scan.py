@@ -79,9 +79,7 @@ def run(args: argparse.Namespace) -> int:
     rates: list[int] = args.baud
     bus = open_bus(args.port, rates[0])
     try:
-        with tqdm(
-            total=len(ids) * len(rates), desc="scan", unit="ping", file=sys.stderr
-        ) as bar:
+        with tqdm(total=len(ids) * len(rates), desc="scan", unit="ping", file=sys.stderr) as bar:
 
             def progress(servo_id: int, baudrate: int) -> None:
                 bar.set_postfix_str(f"{baudrate} bps, ID {servo_id}", refresh=False)

@@ -7,7 +7,7 @@ import math
 
 from hal.errors import BusError, BusTimeoutError, WrongModelError
 from hal.servos import ServoStatus, driver_for
-from nicu_arm.cli.port_option import add_port_argument, open_bus
+from nicu_arm.cli.port_option import add_port_argument, add_robot_argument, open_bus
 from nicu_arm.robot_config import JointConfig, load_robot
 
 __all__ = ["register", "run"]
@@ -44,7 +44,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         ),
     )
     add_port_argument(parser)
-    parser.add_argument("--robot", default="nicu", help="robot name or robot YAML (default: nicu)")
+    add_robot_argument(parser)
     parser.add_argument(
         "--baud", type=int, default=None, help="baud rate, bps (default: the robot config's)"
     )

@@ -11,6 +11,7 @@ from types import FrameType
 
 from hal.virtual.faults import FaultInjector, parse_fault_spec
 from hal.virtual.pty_server import PtyServer
+from nicu_arm.cli.port_option import add_robot_argument
 from nicu_arm.render import render_world
 from nicu_arm.robot_config import load_robot
 from nicu_arm.virtual_hardware import build_virtual_hardware
@@ -29,7 +30,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
             "SIGINT (Ctrl-C) or SIGTERM."
         ),
     )
-    parser.add_argument("--robot", default="nicu", help="robot name or robot YAML (default: nicu)")
+    add_robot_argument(parser)
     parser.add_argument(
         "--physics",
         choices=["pybullet", "kinematic"],
