@@ -163,6 +163,8 @@ class Arm:
         self._poll_interval = poll_interval
         self._moving_speed = robot.safety.moving_speed if moving_speed is None else moving_speed
         self.joint_names = [j.name for j in robot.joints]
+        self.learned_columns = [i for i, joint in enumerate(robot.joints) if joint.learn]
+        self._home = np.array([robot.home[j.name] for j in robot.joints])
         self._servos: list[MXServo] = [driver_for(j.model)(bus, j.servo_id) for j in robot.joints]
         self._joint_calibrations = [calibration.joint(j.name) for j in robot.joints]
         self._torque_on = False
@@ -429,6 +431,13 @@ class Arm:
             if self._clock() - taken <= SETTLED_FRESH_S:
                 return joints
         return self.read_joints()
+
+    def with_learned(self, learned: np.ndarray) -> np.ndarray:
+        """All servo joints (radians): the learned ones (robot config order) from ``learned``,
+        the others (wrist, gripper) at home."""
+        target = self._home.copy()
+        target[self.learned_columns] = learned
+        return target
 
     def describe(self, joints: np.ndarray) -> str:
         """``name=12.3°`` for each joint, for messages."""

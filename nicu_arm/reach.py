@@ -144,15 +144,7 @@ class Reacher:
         self.workspace_margin = workspace_margin
         self.gain = gain
         self.max_moves = max_moves
-        robot = arm.robot
-        self._columns = [i for i, joint in enumerate(robot.joints) if joint.learn]
-        self._home = np.array([robot.home[j.name] for j in robot.joints])
-
-    def full_target(self, learned: np.ndarray) -> np.ndarray:
-        """All servo joints (radians): the learned ones from the model, the others at home."""
-        target = self._home.copy()
-        target[self._columns] = learned
-        return target
+        self._columns = arm.learned_columns
 
     def admit(self, goal: np.ndarray, nearest: bool) -> tuple[np.ndarray, np.ndarray | None]:
         """The goal to reach and, if ``nearest`` replaced it, the requested one.
@@ -182,7 +174,7 @@ class Reacher:
     def plan(self, goal: np.ndarray) -> np.ndarray:
         """Joint targets (all servo joints, radians) for ``goal``, checked against the limits and
         for collisions on the way from the present posture; nothing moves."""
-        target = self.full_target(self.model.predict(goal))
+        target = self.arm.with_learned(self.model.predict(goal))
         policy = self.arm.policy
         policy.check_limits(target)
         policy.check_collisions(policy.waypoints(self.arm.read_joints(), target))
@@ -224,7 +216,7 @@ class Reacher:
         assert best is not None
         reached, joints = best[1], best[2]
         if result.errors_mm[-1] > best[0]:  # the last correction made it worse: go back
-            moved = self.arm.move(self.full_target(best[2]))
+            moved = self.arm.move(self.arm.with_learned(best[2]))
             result.moves += 1
             reached, joints = moved.position, moved.joints[columns]
             result.errors_mm.append(float(np.linalg.norm(target - reached)) * 1000)

@@ -171,7 +171,7 @@ def run(args: argparse.Namespace) -> int:
     with open_session(
         robot, args.backend, port=args.port, calibration_file=args.calibration
     ) as session:
-        columns = [i for i, j in enumerate(robot.joints) if j.learn]
+        columns = session.arm.learned_columns
         check_model(
             model, robot, session.arm.policy.limits[columns], session.calibration.to_document()
         )

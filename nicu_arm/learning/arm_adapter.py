@@ -59,11 +59,10 @@ class LearnedJoints:
     ) -> None:
         robot = arm.robot
         self._arm = arm
-        self._columns = [i for i, joint in enumerate(robot.joints) if joint.learn]
-        self._full_home = np.array([robot.home[j.name] for j in robot.joints])
-        self.joint_names = [robot.joints[i].name for i in self._columns]
-        self.joint_ranges = arm.policy.limits[self._columns].copy()
-        self.home = self._full_home[self._columns].copy()
+        columns = arm.learned_columns
+        self.joint_names = [robot.joints[i].name for i in columns]
+        self.joint_ranges = arm.policy.limits[columns].copy()
+        self.home = np.array([robot.home[name] for name in self.joint_names])
         self.cool_down_margin = cool_down_margin
         self.cool_down_poll = cool_down_poll
         self.cool_down_timeout = cool_down_timeout
@@ -72,8 +71,7 @@ class LearnedJoints:
 
     def move(self, q: np.ndarray) -> np.ndarray:
         """Move the learned joints to ``q`` (radians); the measured hand position, metres."""
-        target = self._full_home.copy()
-        target[self._columns] = q
+        target = self._arm.with_learned(q)
         try:
             return self._arm.move(target, limits="saturate").position
         except (TemperatureLimitError, OverheatingError):
