@@ -8,20 +8,30 @@ Usage::
     python tools/bench_learning.py --arm sim:nicu --methods default thesis \
         --seeds 0 --samples 1000 3000 --jobs 2
 
+    python tools/bench_learning.py --arm urdf:suralp --methods thesis --seeds 0 1 2 \
+        --samples 50000 --hyper '{"hidden": [40, 40], "learning_rate": 0.7}'
+
 ``--arm`` is ``chain`` (the NICU-like kinematic chain of ``tests/learning_arms.py``), ``planar``
 (Rolf's 5-DOF planar arm), ``urdf:ROBOT`` (URDF forward kinematics of a shipped robot config,
 e.g. ``urdf:nicu``, learn joints and their limits), ``sim:ROBOT`` (the real simulator: PyBullet
 arm behind the virtual Dynamixel bus, through the full ``Arm`` stack, in a temporary
-``NICU_ARM_HOME``; slow, use ≤ 3,000 samples), or ``module:factory``: a callable returning an
-object with the ``BabblingArm`` attributes (``joint_ranges``, ``home``, ``move``) and a
-ground-truth ``forward(q_batch) -> (N, 3)`` used only to build and score the test sets.
+``NICU_ARM_HOME``; ~5-10 ms per sample, so 10,000 samples take 1-2 min), or
+``module:factory``: a callable returning an object with the ``BabblingArm`` attributes
+(``joint_ranges``, ``home``, ``move``) and a ground-truth ``forward(q_batch) -> (N, 3)`` used
+only to build and score the test sets.
 
-Columns: errors are the mean over the dense set (1,000 goals from uniform joint samples) and over
-the thesis-style fixed set (points ≥ 10 cm apart), median over seeds, in mm. ``step°`` is the
+Columns: errors are the mean over the dense set (1,000 goals from uniform joint samples), over
+the thesis-style fixed set and over a seen set (110 positions drawn from those the run reached,
+as in the thesis), median over seeds, in mm. On ``urdf:`` and ``sim:`` arms the sets are the
+project's own, :func:`nicu_arm.learning.job.evaluator_for`: the fixed set's spacing and size come
+from the robot config's ``evaluation`` section (NICU: points ≥ 10 cm apart, up to 110; SURALP:
+≥ 16 cm, up to 60); elsewhere the fixed set is ≥ 10 cm, up to 110. The header gives the number
+of points actually found (the URDF workspaces hold fewer: NICU 34, SURALP 41). ``step°`` is the
 mean joint step, the mean over samples of ``max_j |q_t − q_{t−1}|`` in degrees (a proxy for
 motion time; thesis-like methods make a few degrees). ``s/10k`` is wall time per 10,000 samples
 (learner plus arm). On ``sim:`` arms also ``sim s/smp`` (simulated seconds of arm motion per
-sample, the bus clock) and ``wall ms/smp``.
+sample, the bus clock) and ``wall ms/smp``. The thesis' figures for the same robot are printed
+in each table's header; ``--per-seed`` also prints every seed's numbers.
 """
 
 from __future__ import annotations
@@ -44,12 +54,26 @@ sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
 from nicu_arm.learning.evaluation import errors_mm  # noqa: E402
 from nicu_arm.learning.methods import METHODS, make_method  # noqa: E402
 from nicu_arm.learning.run import BabblingRun  # noqa: E402
-from nicu_arm.learning.test_sets import dense_set, fixed_set  # noqa: E402
+from nicu_arm.learning.test_sets import dense_set, fixed_set, seen_set  # noqa: E402
 
-THESIS = (
-    "thesis (NICU, V-REP): fixed set 24.7 mm, seen set 18.0 mm after 100,000 lines "
-    "(~200,000 samples); single-layer perceptron plateau ~60 mm; ~7 samples/s"
-)
+# The seed thesis' figures (Mahboob 2015), keyed by robot name (the part after ``urdf:``/``sim:``).
+THESIS: dict[str, list[str]] = {
+    "nicu": [
+        "thesis, NICU in V-REP, 10 hidden, LR 0.717, E 0.233 (4.3): fixed set 24.7 mm, seen set "
+        "18.0 mm after 100,000 lines (~200,000 samples); near the chest 18.8 / 17.3 mm",
+        "thesis, NICU: mean of per-test errors over 50,000 iterations 46.8 mm (table 4.2); "
+        "single-layer perceptron plateau ~60 mm after ~4,000 lines; Rolf-like parameters "
+        "(LR 0.1, E 0.1) 74-230 mm (tables C.1-C.8)",
+        "thesis, NICU: ~7 samples/s in V-REP (50,000 iterations ~ 2 h), i.e. ~1,430 s per "
+        "10,000 samples",
+    ],
+    "suralp": [
+        "thesis, SURALP in V-REP, 2 hidden layers x 40, LR 0.7, E 0.233 (5.3): fixed set 28 mm "
+        "(60 points >= 16 cm apart), seen set 19 mm",
+    ],
+}
+SEEN_COUNT = 110
+SEEN_SEED = 777
 
 
 class UrdfArm:
@@ -60,6 +84,7 @@ class UrdfArm:
         from nicu_arm.robot_config import load_robot
 
         robot = load_robot(robot_name)
+        self.robot = robot
         self.kinematics = Kinematics.from_robot(robot)
         self.joint_ranges = np.array([j.limits for j in robot.learn_joints], dtype=float)
         self.home = np.array([robot.home[j.name] for j in robot.learn_joints], dtype=float)
@@ -92,6 +117,7 @@ class SimArm:
 
         os.environ["NICU_ARM_HOME"] = tempfile.mkdtemp(prefix="bench-learning-")
         robot = load_robot(robot_name)
+        self.robot = robot
         self._stack = contextlib.ExitStack()
         self.session = self._stack.enter_context(open_session(robot, "sim"))
         self._arm = LearnedJoints(self.session.arm)
@@ -155,14 +181,24 @@ def arm_factory(spec: str) -> Callable[[], Any]:
     return lambda: make_arm(spec)
 
 
+def goal_sets(arm: Any) -> tuple[np.ndarray, np.ndarray]:
+    """The dense and fixed sets: the project's own (``evaluator_for``) for robot-config arms."""
+    robot = getattr(arm, "robot", None)
+    if robot is None:
+        return dense_set(arm.forward, arm.joint_ranges), fixed_set(arm.forward, arm.joint_ranges)
+    from nicu_arm.learning.job import evaluator_for
+
+    sets = evaluator_for(robot, arm.joint_ranges).sets
+    return sets["dense"], sets["fixed"]
+
+
 def bench_one(
     arm_spec: str, method: str, seed: int, budgets: list[int], hyper: dict[str, Any] | None = None
 ) -> dict[str, Any]:
     """Train one method with one seed; errors (mm), seconds, joint step, sim time per budget."""
     arm = arm_factory(arm_spec)()
     try:
-        dense = dense_set(arm.forward, arm.joint_ranges)
-        fixed = fixed_set(arm.forward, arm.joint_ranges)
+        dense, fixed = goal_sets(arm)
         meter = StepMeter(arm)
         run = BabblingRun(
             meter, make_method(method, arm.joint_ranges, arm.home, seed, **(hyper or {}))
@@ -173,6 +209,8 @@ def bench_one(
             "lines": {},
             "dense": {},
             "fixed": {},
+            "seen": {},
+            "fixed_points": len(fixed),
             "seconds": {},
             "step_deg": {},
             "sim_seconds": {},
@@ -192,12 +230,15 @@ def bench_one(
                 out["sim_seconds"][budget] = arm.now - sim_start
             out["dense"][budget] = float(errors_mm(run.method.predict, arm.forward, dense).mean())
             out["fixed"][budget] = float(errors_mm(run.method.predict, arm.forward, fixed).mean())
+            reached = run.reached.positions[: run.reached.size]
+            seen = seen_set(reached, np.random.default_rng(SEEN_SEED + seed), SEEN_COUNT)
+            out["seen"][budget] = float(errors_mm(run.method.predict, arm.forward, seen).mean())
             out["seconds"][budget] = seconds
             out["lines"][budget] = run.method.lines
             out["step_deg"][budget] = meter.mean_step_deg
             start = time.perf_counter() - seconds
         out["failures"] = run.failures
-        for key in ("dense", "fixed", "seconds", "lines", "step_deg", "sim_seconds"):
+        for key in ("dense", "fixed", "seen", "seconds", "lines", "step_deg", "sim_seconds"):
             if key != "sim_seconds" or sim_start is not None:
                 for budget in budgets:
                     out[key].setdefault(budget, float("nan"))
@@ -211,6 +252,65 @@ def _median(values: list[float]) -> float:
     """Median of the finite values; NaN if there are none."""
     finite = [v for v in values if np.isfinite(v)]
     return float(np.median(finite)) if finite else float("nan")
+
+
+def print_table(
+    arm: str,
+    methods: list[str],
+    seeds: list[int],
+    budgets: list[int],
+    hyper: dict[str, Any],
+    results: list[dict[str, Any]],
+    per_seed: bool = False,
+) -> None:
+    """Print the header (arm, seeds, sets, thesis figures) and one row per method."""
+    robot = arm.split(":", 1)[1] if arm.startswith(("urdf:", "sim:")) else None
+    points = sorted({r["fixed_points"] for r in results})
+    print(
+        f"== arm {arm}; {len(seeds)} seed(s) {seeds}, median over seeds; "
+        f"hyper {hyper or 'defaults'}; fixed set {'/'.join(map(str, points))} points"
+    )
+    for line in THESIS.get(robot or "", ["thesis: no figure for this arm"]):
+        print(f"   {line}")
+    sim = bool(results[0]["sim_seconds"])
+    head = "".join(f" | dense@{n:>6} | fixed@{n:>6} | seen@{n:>6}" for n in budgets)
+    sim_head = " | sim s/smp | wall ms/smp" if sim else ""
+    print(f"{'method':8}{head} | step° | s/10k{sim_head} | lines@{budgets[-1]} | failed")
+    for method in methods:
+        rows = [r for r in results if r["method"] == method]
+        cells = ""
+        for n in budgets:
+            for key in ("dense", "fixed", "seen"):
+                width = 9 if key != "seen" else 8
+                cells += f" | {_median([r[key][n] for r in rows]):{width}.2f}mm"
+        # rates over each run's last completed budget (a run may stop early on an arm error)
+        done = [
+            (r, max((n for n in budgets if np.isfinite(r["seconds"][n])), default=0)) for r in rows
+        ]
+        done = [(r, n) for r, n in done if n]
+        step = _median([r["step_deg"][n] for r, n in done])
+        per10k = _median([r["seconds"][n] * 1e4 / n for r, n in done])
+        sim_cells = ""
+        if sim:
+            sim_per = _median([r["sim_seconds"][n] / n for r, n in done])
+            wall_ms = _median([r["seconds"][n] * 1e3 / n for r, n in done])
+            sim_cells = f" | {sim_per:9.3f} | {wall_ms:11.1f}"
+        lines = _median([r["lines"][budgets[-1]] for r in rows])
+        failures = sum(r["failures"] for r in rows)
+        print(
+            f"{method:8}{cells} | {step:5.2f} | {per10k:5.1f}{sim_cells} | {lines:.0f} | {failures}"
+        )
+    if per_seed:
+        for r in results:
+            cells = "; ".join(
+                f"{n}: dense {r['dense'][n]:.2f} fixed {r['fixed'][n]:.2f} "
+                f"seen {r['seen'][n]:.2f} mm, {r['seconds'][n]:.1f} s, {r['lines'][n]:.0f} lines"
+                for n in budgets
+            )
+            print(f"   {r['method']} seed {r['seed']}: {cells}")
+    for r in results:
+        if r["error"]:
+            print(f"{r['method']} seed {r['seed']}: {r['error']}")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -231,44 +331,16 @@ def main(argv: list[str] | None = None) -> int:
         default="{}",
         help="JSON hyper-parameter overrides for every method, e.g. '{\"max_joint_step\": 0.05}'",
     )
+    parser.add_argument(
+        "--per-seed", action="store_true", help="also print every seed's errors and times"
+    )
     args = parser.parse_args(argv)
     hyper = json.loads(args.hyper)
     budgets = sorted(args.samples)
     jobs = [(args.arm, m, s, budgets, hyper) for m in args.methods for s in args.seeds]
     with ProcessPoolExecutor(args.jobs) as pool:
         results = list(pool.map(bench_one, *zip(*jobs, strict=True)))
-    sim = bool(results[0]["sim_seconds"])
-    print(f"arm: {args.arm}; seeds {args.seeds}; median over seeds; hyper {hyper or 'defaults'}")
-    head = "".join(f" | dense@{n:>6} | fixed@{n:>6}" for n in budgets)
-    sim_head = " | sim s/smp | wall ms/smp" if sim else ""
-    print(f"{'method':8}{head} | step° | s/10k{sim_head} | lines@{budgets[-1]} | failed")
-    for method in args.methods:
-        rows = [r for r in results if r["method"] == method]
-        cells = ""
-        for n in budgets:
-            cells += f" | {_median([r['dense'][n] for r in rows]):9.2f}mm"
-            cells += f" | {_median([r['fixed'][n] for r in rows]):9.2f}mm"
-        # rates over each run's last completed budget (a run may stop early on an arm error)
-        done = [
-            (r, max((n for n in budgets if np.isfinite(r["seconds"][n])), default=0)) for r in rows
-        ]
-        done = [(r, n) for r, n in done if n]
-        step = _median([r["step_deg"][n] for r, n in done])
-        per10k = _median([r["seconds"][n] * 1e4 / n for r, n in done])
-        sim_cells = ""
-        if sim:
-            sim_per = _median([r["sim_seconds"][n] / n for r, n in done])
-            wall_ms = _median([r["seconds"][n] * 1e3 / n for r, n in done])
-            sim_cells = f" | {sim_per:9.3f} | {wall_ms:11.1f}"
-        lines = _median([r["lines"][budgets[-1]] for r in rows])
-        failures = sum(r["failures"] for r in rows)
-        print(
-            f"{method:8}{cells} | {step:5.2f} | {per10k:5.1f}{sim_cells} | {lines:.0f} | {failures}"
-        )
-    for r in results:
-        if r["error"]:
-            print(f"{r['method']} seed {r['seed']}: {r['error']}")
-    print(THESIS)
+    print_table(args.arm, args.methods, args.seeds, budgets, hyper, results, args.per_seed)
     return 0
 
 

@@ -42,3 +42,6 @@ safety:
   max_temperature_c: 70
   min_voltage_v: 10.0
   max_voltage_v: 14.8
+# Test sets of the learner (nicu_arm.learning.job.evaluator_for): the thesis' SURALP fixed set
+# (5.3), points >= 16 cm apart, at most 60.
+evaluation: {fixed_min_distance_m: 0.16, fixed_max_points: 60}
