@@ -207,6 +207,28 @@ def decode_registers(
     return values
 
 
+_Layout = tuple[int, int, tuple[tuple[str, int, int, bool], ...]]
+_layouts: dict[tuple[int, tuple[str, ...]], tuple[ControlTable, _Layout]] = {}
+
+
+def _layout(table: ControlTable, names: Sequence[str]) -> _Layout:
+    """``(start, length, ((name, offset, end, signed), ...))`` of the block :func:`_span` gives
+    for ``names``, each register's bytes inside it; cached (a client repeats the same reads)."""
+    key = (id(table), tuple(names))
+    cached = _layouts.get(key)
+    if cached is not None and cached[0] is table:
+        return cached[1]
+    start, length = _span(table, names)
+    fields = tuple(
+        (name, table[name].address - start, table[name].end - start, table[name].signed)
+        for name in names
+    )
+    if len(_layouts) >= 256:
+        _layouts.clear()
+    _layouts[key] = (table, (start, length, fields))
+    return start, length, fields
+
+
 def _is_complete_packet(rxpacket: Sequence[int] | None) -> bool:
     """Whether ``rxpacket`` holds a whole status packet (so a failure was its checksum)."""
     packet = list(rxpacket or [])
@@ -581,7 +603,8 @@ class Bus:
         """
         if not requests:
             return {}
-        spans = {sid: _span(table, names) for sid, (table, names) in requests.items()}
+        layouts = {sid: _layout(table, names) for sid, (table, names) in requests.items()}
+        spans = {sid: (start, length) for sid, (start, length, _) in layouts.items()}
         for servo_id in spans:
             _check_unicast(servo_id, "bulk read")
         first_id = next(iter(spans))
@@ -600,8 +623,16 @@ class Bus:
         for servo_id, reply in replies.items():
             if reply.error:
                 raise servo_error_from_bits(servo_id, reply.error, "BULK_READ")
-            table, names = requests[servo_id]
-            values[servo_id] = decode_registers(table, spans[servo_id][0], reply.data, names)
+            start, length, fields = layouts[servo_id]
+            data = reply.data
+            if len(data) < length:  # cannot happen after _receive; decode_registers raises
+                table, names = requests[servo_id]
+                values[servo_id] = decode_registers(table, start, data, names)
+                continue
+            values[servo_id] = {
+                name: int.from_bytes(data[offset:end], "little", signed=signed)
+                for name, offset, end, signed in fields
+            }
         return values
 
 

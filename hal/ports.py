@@ -70,9 +70,12 @@ class VirtualPortHandler(PortHandler):  # type: ignore[misc]
         if not self.is_open:
             self._let_time_pass(length)  # so the SDK's timeout still elapses
             return b""
-        if self.bus.available() < length:
-            self._let_time_pass(length)
-        return self.bus.read(length)
+        bus = self.bus
+        data = bus.read(length)  # what has arrived; then wait for the rest, as the SDK expects
+        if len(data) < length:
+            self._let_time_pass(length - len(data))
+            data += bus.read(length - len(data))
+        return data
 
     def getCurrentTime(self) -> float:  # noqa: N802 (SDK API)
         return self.bus.now * 1000.0

@@ -47,6 +47,7 @@ class CollisionChecker:
             physicsClientId=self._client,
         )
         self._joint_index: dict[str, int] = {}
+        self._angles: dict[int, float] = {}  # joint index -> angle last set
         self._link_name: dict[int, str] = {-1: robot.base_link}
         parent_of: dict[int, int] = {}
         for index in range(pb.getNumJoints(self._body, physicsClientId=self._client)):
@@ -86,10 +87,14 @@ class CollisionChecker:
         self.close()
 
     def _set(self, angles: Mapping[str, float]) -> None:
+        current = self._angles
         for name, angle in angles.items():
-            pb.resetJointState(
-                self._body, self._joint_index[name], float(angle), physicsClientId=self._client
-            )
+            index = self._joint_index[name]
+            value = float(angle)
+            if current.get(index) == value:
+                continue  # already there (and at rest: this client never steps)
+            pb.resetJointState(self._body, index, value, physicsClientId=self._client)
+            current[index] = value
 
     def _contacts(self, ignore: set[tuple[str, str]]) -> list[Collision]:
         found: dict[tuple[str, str], float] = {}

@@ -47,6 +47,7 @@ from hal.virtual.joint_model import World
 from hal.virtual.protocol1 import (
     BROADCAST_ID,
     BULK_READ,
+    BulkReadEntry,
     InstructionParser,
     ParsedPacket,
     bulk_read_entries,
@@ -117,6 +118,8 @@ class _InFlight:
         if self.period == 0.0:
             return size - taken if self.start <= moment else 0
         start, period = self.start, self.period
+        if start + size * period <= moment:  # all of it (arrivals grow with the index)
+            return size - taken
         count = math.floor((moment - start) / period)  # bytes 0..count-1, up to rounding
         count = min(max(count, taken), size)
         while count > taken and start + count * period > moment:
@@ -144,6 +147,7 @@ class VirtualBus:
         self._incoming: deque[_InFlight] = deque()  # in arrival order, see _queue
         self._timers: list[tuple[float, int, Callable[[], None]]] = []  # heap: (due s, n, action)
         self._timer_count = itertools.count()
+        self._bulk_entries: dict[bytes, tuple[BulkReadEntry, ...]] = {}  # BULK_READ params ->
         if world is not None and hasattr(world, "before_access"):
             world.before_access = self._sync
 
@@ -290,11 +294,11 @@ class VirtualBus:
         replies: dict[int, tuple[VirtualServo, int, bytes]] = {}
         now = self._now
         for servo in self.servos:
-            servo_baud = servo.baudrate
-            if not baud_matches(servo_baud, baudrate):
-                continue
             servo_id = servo.servo_id
             if target != servo_id and target != BROADCAST_ID:
+                continue
+            servo_baud = servo.baudrate
+            if not baud_matches(servo_baud, baudrate):
                 continue
             reply = servo.handle(parsed, now)
             if reply is not None:
@@ -308,7 +312,14 @@ class VirtualBus:
         self, parsed: ParsedPacket, replies: dict[int, tuple[VirtualServo, int, bytes]]
     ) -> None:
         moment = self._now
-        for entry in bulk_read_entries(parsed.packet.params) or ():
+        params = parsed.packet.params
+        entries = self._bulk_entries.get(params)
+        if entries is None:  # a client repeats the same BULK_READ: decode its parameters once
+            entries = tuple(bulk_read_entries(params) or ())
+            if len(self._bulk_entries) >= 64:
+                self._bulk_entries.clear()
+            self._bulk_entries[bytes(params)] = entries
+        for entry in entries:
             if entry.servo_id not in replies:
                 break
             servo, servo_baud, reply = replies[entry.servo_id]

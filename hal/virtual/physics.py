@@ -226,8 +226,9 @@ class PyBulletJoint:
 
     def state(self) -> ShaftState:
         world = self._world
-        if world.before_access is not None:
-            world.before_access()
+        before_access = world.before_access
+        if before_access is not None:
+            before_access()
         cached = self._state
         if cached is not None and cached[0] == world._revision and cached[1] is self._drive:
             return cached[2]

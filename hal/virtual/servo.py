@@ -157,13 +157,37 @@ class VirtualServo:
         self.thermal = thermal or ThermalModel()
         self.overload_time = overload_time
         self._joint = joint
-        self._sent_drive: tuple[tuple[int, ...], object] | None = None  # (registers, command)
+        self._sent_drive: tuple[bytes, object] | None = None  # (drive register bytes, command)
         self._size = self.table.size
+        self._stall_torque = self.table.physical.stall_torque_nm
         # name -> (address, end, signed): the hot path decodes registers without table look-ups
         self._slots: dict[str, tuple[int, int, bool]] = {
             r.name: (r.address, r.end, r.signed) for r in self.table.registers
         }
+        # the hot path (every clock step, every packet) reads and writes these registers by
+        # address: unsigned, of the sizes given here
+        self._torque_limit_at = self._unsigned_at("torque_limit", 2)
+        self._torque_enable_at = self._unsigned_at("torque_enable", 1)
+        self._id_at = self._unsigned_at("id", 1)
+        self._one_byte = {
+            name: self._unsigned_at(name, 1)
+            for name in ("min_voltage_limit", "max_voltage_limit", "temperature_limit")
+        }
+        self._present_at = (
+            self._unsigned_at("realtime_tick", 2),
+            self._unsigned_at("present_position", 2),
+            self._unsigned_at("present_speed", 2),
+            self._unsigned_at("present_load", 2),
+            self._unsigned_at("moving", 1),
+        )
+        if self.table.physical.ticks_per_revolution > 0x10000:
+            raise ValueError(f"{model}: Present Position does not fit its 2 bytes")
+        # the bytes holding the drive registers: unchanged bytes, unchanged drive command
+        drive_slots = [self._slots[name] for name in _DRIVE_REGISTERS]
+        self._drive_span = (min(a for a, _, _ in drive_slots), max(e for _, e, _ in drive_slots))
         self._bulk_entries: dict[bytes, tuple[int, int] | None] = {}  # BULK_READ params -> own
+        self._blocks: dict[tuple[int, int], list[Register] | None] = {}  # (address, length) ->
+        self._block_names: dict[tuple[int, int], frozenset[str]] = {}
         self._memory = bytearray(self.table.size)
         self._covered = bytearray(self.table.size)
         for register in self.table.registers:
@@ -197,7 +221,7 @@ class VirtualServo:
     @property
     def servo_id(self) -> int:
         """The current ID register."""
-        return self._get("id")
+        return self._memory[self._id_at]
 
     @property
     def baudrate(self) -> int:
@@ -261,9 +285,10 @@ class VirtualServo:
     def condition_bits(self) -> int:
         """Error bits of the conditions active now (input voltage, overheating, overload)."""
         bits = 0
-        if not self._get("min_voltage_limit") <= self._voltage <= self._get("max_voltage_limit"):
+        memory, at = self._memory, self._one_byte
+        if not memory[at["min_voltage_limit"]] <= self._voltage <= memory[at["max_voltage_limit"]]:
             bits |= InputVoltageError.bit
-        if self._temperature_register() > self._get("temperature_limit"):
+        if self._temperature_register() > memory[at["temperature_limit"]]:
             bits |= OverheatingError.bit
         if self._overload:
             bits |= OverloadError.bit
@@ -280,15 +305,31 @@ class VirtualServo:
         """
         if seconds <= 0:
             return
-        torque_limit = self._get("torque_limit")
-        driving = self._powered and torque_limit > 0 and self._get("torque_enable") == 1
+        memory = self._memory
+        limit_at = self._torque_limit_at
+        torque_limit = memory[limit_at] | memory[limit_at + 1] << 8
+        driving = self._powered and torque_limit > 0 and memory[self._torque_enable_at] == 1
         state = self._joint.state() if driving and self._joint is not None else None
-        stall_torque = self.table.physical.stall_torque_nm
+        stall_torque = self._stall_torque
         load = abs(state.torque) / stall_torque if state is not None else 0.0
-        before = self._temperature_register()
-        self._temperature = self.thermal.step(self._temperature, load, seconds)
-        after = self._temperature_register()
+        temperature = self._temperature
+        before = round(temperature)
+        thermal = self.thermal
+        if type(thermal) is ThermalModel:  # ThermalModel.step, inlined (the bus's hot path)
+            target = thermal.ambient_c + thermal.rise_at_stall_c * load**2
+            if temperature != target:
+                temperature = target + (temperature - target) * math.exp(
+                    -seconds / thermal.time_constant_s
+                )
+        else:
+            temperature = thermal.step(temperature, load, seconds)
+        self._temperature = temperature
+        after = round(temperature)
         changed = after != before
+        if changed:  # clamp to the register's range only when it matters
+            before = max(0, min(255, before))
+            after = max(0, min(255, after))
+            changed = after != before
         if changed:
             self._set("present_temperature", after)
         if state is not None and self._stalled(state, torque_limit / _FULL_SCALE * stall_torque):
@@ -352,8 +393,10 @@ class VirtualServo:
         """
         if not self._powered:
             return None
-        checksum_ok = packet.checksum_ok if isinstance(packet, ParsedPacket) else True
-        instruction = packet.packet if isinstance(packet, ParsedPacket) else packet
+        if isinstance(packet, ParsedPacket):
+            checksum_ok, instruction = packet.checksum_ok, packet.packet
+        else:
+            checksum_ok, instruction = True, packet
         own_id = self.servo_id
         broadcast = instruction.servo_id == BROADCAST_ID
         if not broadcast and instruction.servo_id != own_id:
@@ -386,6 +429,13 @@ class VirtualServo:
     def _execute(self, packet: InstructionPacket, broadcast: bool) -> tuple[int, bytes] | None:
         """(error bits, reply parameters), or None for no status packet at all."""
         code, params = packet.instruction, packet.params
+        if code == BULK_READ:  # the frequent ones first (the codes are distinct)
+            return self._bulk_read(params) if broadcast else (InstructionError.bit, b"")
+        if code == SYNC_WRITE:
+            if not broadcast:
+                return InstructionError.bit, b""
+            self._sync_write(params)
+            return None
         if code == PING:
             return 0, b""
         if code == READ:
@@ -410,13 +460,6 @@ class VirtualServo:
                 return RangeError.bit, b""
             self.factory_reset()
             return 0, b""
-        if code in (SYNC_WRITE, BULK_READ) and not broadcast:
-            return InstructionError.bit, b""
-        if code == SYNC_WRITE:
-            self._sync_write(params)
-            return None
-        if code == BULK_READ:
-            return self._bulk_read(params)
         return InstructionError.bit, b""
 
     def _read(self, address: int, length: int) -> tuple[int, bytes]:
@@ -464,17 +507,36 @@ class VirtualServo:
         if bits:
             return bits
         self._memory[address : address + len(data)] = data
-        names = {register.name for register in self._registers_in(address, len(data)) or ()}
+        names = self._names_in(address, len(data))
         if "torque_limit" in names and self._get("torque_limit"):
             self._overload = False  # re-enabling clears the overload latch and re-arms it
             self._stall_time = 0.0
-        if names & _DRIVE_REGISTERS:
+        if not names.isdisjoint(_DRIVE_REGISTERS):
             self._send_drive()
-        _log.debug("servo %d wrote %s", self.servo_id, sorted(names))
+        if _log.isEnabledFor(logging.DEBUG):
+            _log.debug("servo %d wrote %s", self.servo_id, sorted(names))
         return 0
 
+    def _names_in(self, address: int, length: int) -> frozenset[str]:
+        """The names of :meth:`_registers_in` (empty if None), cached per block."""
+        key = (address, length)
+        names = self._block_names.get(key)
+        if names is None:
+            names = frozenset(r.name for r in self._registers_in(address, length) or ())
+            self._block_names[key] = names
+        return names
+
     def _registers_in(self, address: int, length: int) -> list[Register] | None:
-        """The registers exactly covered by ``address .. address+length-1``, or None."""
+        """The registers exactly covered by ``address .. address+length-1``, or None (cached per
+        block: the table never changes)."""
+        key = (address, length)
+        if key in self._blocks:
+            return self._blocks[key]
+        found = self._find_registers(address, length)
+        self._blocks[key] = found
+        return found
+
+    def _find_registers(self, address: int, length: int) -> list[Register] | None:
         registers: list[Register] = []
         position, end = address, address + length
         while position < end:
@@ -520,11 +582,8 @@ class VirtualServo:
     def _send_drive(self) -> None:
         if self._joint is None:
             return
-        key = (
-            self._get("torque_enable"), self._get("goal_position"), self._get("moving_speed"),
-            self._get("torque_limit"), self._get("p_gain"), self._get("i_gain"),
-            self._get("d_gain"),
-        )
+        start, end = self._drive_span
+        key = bytes(self._memory[start:end])  # every drive register (and bytes between them)
         sent = self._sent_drive
         if sent is not None and sent[0] == key and getattr(self._joint, "drive", None) is sent[1]:
             return  # the joint runs this very command already (a SYNC_WRITE of unchanged goals)
@@ -547,18 +606,29 @@ class VirtualServo:
         self._sent_drive = (key, getattr(self._joint, "drive", None))
 
     def _refresh_present(self) -> None:
-        self._set("realtime_tick", int(self._now * 1000) & 0x7FFF)
+        memory = self._memory
+        tick_at, position_at, speed_at, load_at, moving_at = self._present_at
+        tick = int(self._now * 1000) & 0x7FFF
+        memory[tick_at] = tick & 0xFF
+        memory[tick_at + 1] = tick >> 8
         if self._joint is None:
             return
         physics = self.table.physical
         ticks = physics.ticks_per_revolution
         state = self._joint.state()
-        self._set("present_position", round(state.angle * ticks / (2 * math.pi)) % ticks)
+        position = round(state.angle * ticks / (2 * math.pi)) % ticks
         speed = abs(state.velocity) / (physics.speed_unit_rpm * _RPM_TO_RAD_S)
-        self._set("present_speed", _signed_magnitude(speed, state.velocity < 0))
+        speed_value = _signed_magnitude(speed, state.velocity < 0)
         load = abs(state.torque) / physics.stall_torque_nm * _LOAD_PER_STALL
-        self._set("present_load", _signed_magnitude(load, state.torque < 0))
-        self._set("moving", int(state.moving))
+        load_value = _signed_magnitude(load, state.torque < 0)
+        # all 2-byte unsigned (checked at construction) and in range (< 0x800, < 4096 ticks)
+        memory[position_at] = position & 0xFF
+        memory[position_at + 1] = position >> 8
+        memory[speed_at] = speed_value & 0xFF
+        memory[speed_at + 1] = speed_value >> 8
+        memory[load_at] = load_value & 0xFF
+        memory[load_at + 1] = load_value >> 8
+        memory[moving_at] = 1 if state.moving else 0
 
     # -- memory ------------------------------------------------------------------------------
 
@@ -579,6 +649,13 @@ class VirtualServo:
     def _temperature_register(self) -> int:
         """Present Temperature (degC, 0..255) of the modelled temperature."""
         return max(0, min(255, round(self._temperature)))
+
+    def _unsigned_at(self, name: str, size: int) -> int:
+        """The address of register ``name``, which must be unsigned and ``size`` bytes long."""
+        address, end, signed = self._slots[name]
+        if end - address != size or signed:
+            raise ValueError(f"{self.table.model}: {name} is not an unsigned {size}-byte register")
+        return address
 
     def _get(self, name: str) -> int:
         address, end, signed = self._slots[name]
