@@ -1,9 +1,14 @@
-"""Babbling samples per second on the simulated NICU right arm, three ways.
+"""Babbling samples per second on the simulated NICU right arm, four ways.
 
 A babbling sample: change the four learned joints' goals by a small random step, let the arm move
 until every servo has stopped, read the joints and the hand position. Measured
 
-(a) ``protocol``: through the whole stack, exactly as the learner runs it:
+(a) ``protocol loop``: the babbling step on the bus alone: ``hal.bus.Bus`` on the real
+    ``dynamixel_sdk`` -> ``VirtualPortHandler`` -> ``VirtualBus`` -> ``VirtualServo`` ->
+    ``PyBulletWorld``; a SYNC_WRITE of Goal Position (ticks), then every ``--poll-ms`` of
+    simulated time a BULK_READ of Present Position and Moving until no servo moves, then the
+    hand position;
+(a') ``Arm.move``: through the whole stack, exactly as the learner runs it:
     ``nicu_arm.backends.open_session(load_robot("nicu"), "sim")`` and ``session.arm.move(target,
     limits="saturate")``: safety (limits, step clamp, collision check, watchdog), calibration,
     ``hal.bus.Bus`` on the real ``dynamixel_sdk`` -> ``VirtualPortHandler`` -> ``VirtualBus`` ->
@@ -18,7 +23,7 @@ until every servo has stopped, read the joints and the hand position. Measured
 
 The thesis' V-REP setup managed about 7 samples/s. Run from the repository root:
 
-    python -m tools.bench_sim [--samples 1000] [--step-deg 1.0]
+    python -m tools.bench_sim [--samples 1000] [--step-deg 1.0] [--poll-ms 15]
 """
 
 from __future__ import annotations
@@ -144,8 +149,9 @@ def bench_protocol(samples: int, step_deg: float) -> tuple[float, float, float, 
 
                 def one() -> None:
                     nonlocal target
-                    target = np.clip(target + learn * rng.uniform(-step, step, len(target)),
-                                     low, high)
+                    target = np.clip(
+                        target + learn * rng.uniform(-step, step, len(target)), low, high
+                    )
                     result = arm.move(target, limits="saturate")
                     errors.append(float(np.max(np.abs(result.joints - target))))
 
@@ -156,6 +162,40 @@ def bench_protocol(samples: int, step_deg: float) -> tuple[float, float, float, 
             else:
                 os.environ["NICU_ARM_HOME"] = saved
     return rate, elapsed, float(np.mean(errors)) / TICK, max(errors) / TICK
+
+
+def bench_protocol_loop(
+    specs: list[JointSpec], samples: int, step_deg: float, torque_limit: int, poll_ms: float
+) -> tuple[float, float]:
+    """(samples/s, seconds) of the bare protocol loop: SYNC_WRITE of Goal Position, then every
+    ``poll_ms`` of simulated time a BULK_READ of Present Position and Moving until no servo
+    moves, then the hand position. No safety layer, no calibration: goals are in ticks."""
+    from hal.bus import Bus
+    from hal.ports import open_port
+    from nicu_arm.robot_config import load_robot
+    from nicu_arm.virtual_hardware import build_virtual_hardware
+
+    table = specs[0].table
+    ids = [s.servo_id for s in specs]
+    request = {s.servo_id: (s.table, ["present_position", "moving"]) for s in specs}
+    walk = GoalWalk(specs, step_deg, seed=0)
+    with build_virtual_hardware(load_robot("nicu")) as hardware:
+        bus = Bus(open_port(hardware.bus, BAUDRATE), BAUDRATE)
+        bus.sync_write(table, "torque_limit", dict.fromkeys(ids, torque_limit))
+        bus.sync_write(table, "goal_position", {s.servo_id: s.home_ticks for s in specs})
+        bus.sync_write(table, "torque_enable", dict.fromkeys(ids, 1))
+        hardware.bus.wait(1.0)
+
+        def one() -> None:
+            goals = walk.next()
+            bus.sync_write(table, "goal_position", {s.servo_id: goals[s.name] for s in specs})
+            while True:
+                hardware.bus.wait(poll_ms / 1000)
+                if not any(v["moving"] for v in bus.bulk_read(request).values()):
+                    break
+            hardware.hand_position()
+
+        return timed(samples, one)
 
 
 def bench_bypass(
@@ -215,7 +255,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--samples", type=int, default=1000)
     parser.add_argument("--step-deg", type=float, default=1.0, help="max goal change per joint")
     parser.add_argument(
-        "--torque-limit", type=int, default=800,
+        "--poll-ms", type=float, default=15.0, help="simulated time between polls in loop (a)"
+    )
+    parser.add_argument(
+        "--torque-limit",
+        type=int,
+        default=800,
         help="Torque Limit (0-1023) of loop (b); (a) uses the robot config's",
     )
     args = parser.parse_args(argv)
@@ -224,11 +269,17 @@ def main(argv: list[str] | None = None) -> int:
         f"NICU right arm, {args.samples} samples, goal steps up to ±{args.step_deg}° per learned "
         f"joint, Torque Limit {args.torque_limit}"
     )
+    rate, elapsed = bench_protocol_loop(
+        specs, args.samples, args.step_deg, args.torque_limit, args.poll_ms
+    )
+    print(
+        f"(a) protocol loop:         {rate:8.0f} samples/s  ({elapsed:.2f} s; SYNC_WRITE, "
+        f"BULK_READ every {args.poll_ms:g} ms simulated until stopped, hand position)"
+    )
     rate, elapsed, mean_error, max_error = bench_protocol(args.samples, args.step_deg)
     print(
-        f"(a) full protocol path:    {rate:8.0f} samples/s  ({elapsed:.2f} s; Arm.move on "
-        f"open_session(nicu, 'sim'); tracking error mean {mean_error:.2f}, max {max_error:.2f} "
-        "ticks)"
+        f"(a') Arm.move with safety: {rate:8.0f} samples/s  ({elapsed:.2f} s; open_session(nicu, "
+        f"'sim'); tracking error mean {mean_error:.2f}, max {max_error:.2f} ticks)"
     )
     rate, elapsed = bench_bypass(specs, args.samples, args.step_deg, args.torque_limit)
     print(f"(b) protocol bypassed:     {rate:8.0f} samples/s  ({elapsed:.2f} s)")
