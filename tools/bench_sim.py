@@ -23,7 +23,7 @@ until every servo has stopped, read the joints and the hand position. Measured
 
 The thesis' V-REP setup managed about 7 samples/s. Run from the repository root:
 
-    python -m tools.bench_sim [--samples 1000] [--step-deg 1.0] [--poll-ms 15]
+    python -m tools.bench_sim [--samples 2000] [--step-deg 1.0] [--poll-ms 20]
 """
 
 from __future__ import annotations
@@ -252,10 +252,10 @@ def bench_kinematic(specs: list[JointSpec], samples: int, step_deg: float) -> tu
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--samples", type=int, default=1000)
+    parser.add_argument("--samples", type=int, default=2000)
     parser.add_argument("--step-deg", type=float, default=1.0, help="max goal change per joint")
     parser.add_argument(
-        "--poll-ms", type=float, default=15.0, help="simulated time between polls in loop (a)"
+        "--poll-ms", type=float, default=20.0, help="simulated time between polls in loop (a)"
     )
     parser.add_argument(
         "--torque-limit",
