@@ -112,13 +112,6 @@ class ControlTable:
                 return register
         return None
 
-    def covering(self, address: int) -> Register | None:
-        """The register that occupies ``address`` (its first or a later byte), if any."""
-        for register in self.registers:
-            if register.address <= address < register.end:
-                return register
-        return None
-
 
 _REGISTER_FIELDS: dict[str, tuple[type, ...]] = {
     "name": (str,),

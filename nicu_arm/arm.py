@@ -438,9 +438,3 @@ class Arm:
         target = self._home.copy()
         target[self.learned_columns] = learned
         return target
-
-    def describe(self, joints: np.ndarray) -> str:
-        """``name=12.3°`` for each joint, for messages."""
-        return ", ".join(
-            f"{n}={math.degrees(a):.1f}°" for n, a in zip(self.joint_names, joints, strict=True)
-        )
