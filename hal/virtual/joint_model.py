@@ -38,6 +38,11 @@ class DriveCommand:
     i_gain: int
     d_gain: int
 
+    @classmethod
+    def limp(cls, angle: float, max_speed: float) -> DriveCommand:
+        """The power-on command: torque off, goal at ``angle`` (shaft rad), speed cap in rad/s."""
+        return cls(False, angle, max_speed, 0.0, 0, 0, 0)
+
 
 @dataclass(frozen=True)
 class ShaftState:

@@ -31,15 +31,7 @@ class KinematicJoint:
         self._half_tick = math.pi / physics.ticks_per_revolution
         self._angle = initial_angle % (2 * math.pi)
         self._velocity = 0.0
-        self._drive = DriveCommand(
-            torque_enabled=False,
-            goal_angle=initial_angle,
-            max_speed=self._no_load_speed,
-            max_torque=0.0,
-            p_gain=0,
-            i_gain=0,
-            d_gain=0,
-        )
+        self._drive = DriveCommand.limp(initial_angle, self._no_load_speed)
 
     @property
     def driving(self) -> bool:

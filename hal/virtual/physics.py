@@ -186,15 +186,7 @@ class PyBulletJoint:
         self._offset = mounting_offset_ticks * _RAD_PER_TICK
         self._tick = 2 * math.pi / physics.ticks_per_revolution
         self._state: tuple[int, DriveCommand, ShaftState] | None = None  # (revision, drive, state)
-        self._drive = DriveCommand(
-            torque_enabled=False,
-            goal_angle=initial_angle,
-            max_speed=physics.no_load_speed_rpm * _RPM_TO_RAD_S,
-            max_torque=0.0,
-            p_gain=0,
-            i_gain=0,
-            d_gain=0,
-        )
+        self._drive = DriveCommand.limp(initial_angle, physics.no_load_speed_rpm * _RPM_TO_RAD_S)
 
     @property
     def urdf_joint(self) -> str:
