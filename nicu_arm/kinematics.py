@@ -21,9 +21,10 @@ import numpy as np
 from hal.errors import ConfigError
 from nicu_arm.robot_config import RobotConfig
 
-__all__ = ["Kinematics", "axis_rotations", "rpy_matrix", "rpy_of_matrix"]
+__all__ = ["MOVABLE_JOINT_TYPES", "Kinematics", "axis_rotations", "rpy_matrix", "rpy_of_matrix"]
 
-_MOVABLE = ("revolute", "continuous", "prismatic")
+MOVABLE_JOINT_TYPES = ("revolute", "continuous", "prismatic")
+"""URDF joint types that move (the others are ``fixed``)."""
 
 
 @dataclass(frozen=True)
@@ -81,7 +82,7 @@ def _parse_joints(path: Path) -> dict[str, tuple[str, _Joint]]:
         name = element.get("name", "")
         kind = element.get("type", "")
         where = f"joint[{name}]"
-        if kind not in (*_MOVABLE, "fixed"):
+        if kind not in (*MOVABLE_JOINT_TYPES, "fixed"):
             raise ConfigError(text, f"{where}.type", f"unsupported joint type {kind!r}")
         parent, child = element.find("parent"), element.find("child")
         if parent is None or child is None:
@@ -159,7 +160,7 @@ class Kinematics:
             link, joint = by_child[link]
             chain.append(joint)
         chain.reverse()
-        movable = [j.name for j in chain if j.kind in _MOVABLE]
+        movable = [j.name for j in chain if j.kind in MOVABLE_JOINT_TYPES]
         for name in joint_names:
             if name not in movable:
                 raise ConfigError(
@@ -200,7 +201,7 @@ class Kinematics:
     @property
     def chain_joint_names(self) -> tuple[str, ...]:
         """All movable URDF joints between the base and the tip, base first (variable or held)."""
-        return tuple(j.name for j in self._chain if j.kind in _MOVABLE)
+        return tuple(j.name for j in self._chain if j.kind in MOVABLE_JOINT_TYPES)
 
     @property
     def n_joints(self) -> int:

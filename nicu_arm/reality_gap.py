@@ -21,14 +21,13 @@ from __future__ import annotations
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from hal.errors import ConfigError
 from nicu_arm.kinematics import axis_rotations, rpy_matrix, rpy_of_matrix
 
-__all__ = ["RealityGap", "parse_reality_gap", "write_perturbed_urdf"]
+__all__ = ["RealityGap", "parse_reality_gap", "perturb_chain"]
 
 
 @dataclass(frozen=True)
@@ -86,15 +85,13 @@ def _numbers(text: str | None) -> np.ndarray:
     return np.array([float(v) for v in (text or "0 0 0").split()])
 
 
-def write_perturbed_urdf(
-    urdf: Path, base_link: str, hand_link: str, gap: RealityGap, directory: Path
-) -> Path:
-    """Write a copy of ``urdf`` with ``gap``'s errors on the chain ``base_link -> hand_link``
-    into ``directory``; mesh file names are made absolute so the copy loads from anywhere."""
-    tree = ET.parse(urdf)
-    root = tree.getroot()
+def perturb_chain(
+    root: ET.Element, base_link: str, hand_link: str, gap: RealityGap, source: str
+) -> None:
+    """Put ``gap``'s errors on the joints of the chain ``base_link -> hand_link`` of the URDF
+    element tree ``root`` (in place); ``source`` names the file in errors."""
     rng = np.random.default_rng(gap.seed)
-    for joint in _chain(root, base_link, hand_link, str(urdf)):
+    for joint in _chain(root, base_link, hand_link, source):
         origin = joint.find("origin")
         if origin is None:
             origin = ET.SubElement(joint, "origin")
@@ -111,11 +108,3 @@ def write_perturbed_urdf(
             rotation = rpy_matrix(*_numbers(origin.get("rpy"))) @ about
             origin.set("rpy", " ".join(f"{v:.9g}" for v in rpy_of_matrix(rotation)))
         origin.set("xyz", " ".join(f"{v:.9g}" for v in xyz))
-    for mesh in root.iter("mesh"):
-        name = mesh.get("filename", "")
-        if name and "://" not in name and not Path(name).is_absolute():
-            mesh.set("filename", str((urdf.parent / name).resolve()))
-    directory.mkdir(parents=True, exist_ok=True)
-    path = directory / f"{urdf.stem}-gap.urdf"
-    tree.write(path, encoding="utf-8", xml_declaration=True)
-    return path

@@ -33,10 +33,11 @@ from hal.virtual.joint_model import JointModel
 from hal.virtual.physics import PyBulletWorld
 from hal.virtual.port import VirtualPortHandler
 from nicu_arm.errors import SimulatorError, UsageError
-from nicu_arm.reality_gap import RealityGap, parse_reality_gap, write_perturbed_urdf
+from nicu_arm.reality_gap import RealityGap, parse_reality_gap
 from nicu_arm.robot_config import JointConfig, RobotConfig, load_robot
 from nicu_arm.sensing import KinematicHandSensor
 from nicu_arm.sim_port import Physics, SimSpec
+from nicu_arm.world_urdf import write_world_urdf
 
 __all__ = [
     "SimPort",
@@ -80,8 +81,9 @@ def build_kinematic_bus(robot: RobotConfig) -> VirtualBus:
 class VirtualHardware:
     """A simulated robot: its virtual bus and the world that moves the joints.
 
-    ``world_urdf`` is the URDF the world was built from: the robot's, or a perturbed copy in
-    ``scratch`` (a directory removed on close) when the world has a reality gap.
+    ``world_urdf`` is the URDF the world was built from: the robot's on kinematic joints; on
+    PyBullet its copy in ``scratch`` (a directory removed on close) with the joints no servo
+    drives welded and the reality gap, if any (:func:`~nicu_arm.world_urdf.write_world_urdf`).
     """
 
     robot: RobotConfig
@@ -128,12 +130,11 @@ class VirtualHardware:
 def _pybullet_hardware(
     robot: RobotConfig, gui: bool, realtime: bool, gap: RealityGap | None
 ) -> VirtualHardware:
-    scratch = None if gap is None else Path(tempfile.mkdtemp(prefix="nicu-arm-gap-"))
-    urdf = robot.urdf_path
-    if gap is not None and scratch is not None:
-        urdf = write_perturbed_urdf(urdf, robot.base_link, robot.hand_link, gap, scratch)
-    world = PyBulletWorld(urdf, gui=gui, realtime=realtime)
+    scratch = Path(tempfile.mkdtemp(prefix="nicu-arm-world-"))
+    world: PyBulletWorld | None = None
     try:
+        urdf = write_world_urdf(robot, gap, scratch)
+        world = PyBulletWorld(urdf, gui=gui, realtime=realtime)
         joints: list[JointModel] = [
             world.add_joint(
                 config.urdf_joint,
@@ -146,7 +147,9 @@ def _pybullet_hardware(
         ]
         bus = VirtualBus(_servos(robot, joints), world=world)
     except BaseException:
-        world.close()
+        if world is not None:
+            world.close()
+        shutil.rmtree(scratch, ignore_errors=True)
         raise
     return VirtualHardware(robot, bus, world, urdf, gap, scratch)
 

@@ -12,8 +12,9 @@ from reaching import reachable_goal
 from hal.errors import ConfigError
 from nicu_arm.cli import main
 from nicu_arm.kinematics import Kinematics
-from nicu_arm.reality_gap import RealityGap, parse_reality_gap, write_perturbed_urdf
+from nicu_arm.reality_gap import RealityGap, parse_reality_gap
 from nicu_arm.robot_config import load_robot
+from nicu_arm.world_urdf import write_world_urdf
 
 
 def test_the_grammar() -> None:
@@ -37,32 +38,24 @@ def _chain_lengths(path: Path, robot_name: str = "nicu") -> np.ndarray:
 def test_links_and_offsets_move_the_hand_by_about_their_size(tmp_path: Path) -> None:
     robot = load_robot("nicu")
     nominal = _chain_lengths(robot.urdf_path)
-    same = write_perturbed_urdf(
-        robot.urdf_path, robot.base_link, robot.hand_link, RealityGap(), tmp_path / "zero"
-    )
+    same = write_world_urdf(robot, RealityGap(), tmp_path / "zero")
     assert np.allclose(_chain_lengths(same), nominal, atol=1e-9)
-    links = write_perturbed_urdf(
-        robot.urdf_path,
-        robot.base_link,
-        robot.hand_link,
+    links = write_world_urdf(
+        robot,
         RealityGap(links_m=0.01, seed=1),
         tmp_path / "links",
     )
     moved = np.linalg.norm(_chain_lengths(links) - nominal)
     assert 0.001 < moved < 0.01 * 6  # at most 0.01 m per link of the chain
-    offsets = write_perturbed_urdf(
-        robot.urdf_path,
-        robot.base_link,
-        robot.hand_link,
+    offsets = write_world_urdf(
+        robot,
         RealityGap(offsets_deg=2, seed=1),
         tmp_path / "offsets",
     )
     turned = np.linalg.norm(_chain_lengths(offsets) - nominal)
     assert 0.001 < turned < np.radians(2) * 0.4 * 4  # arm ~0.4 m, four joints
-    again = write_perturbed_urdf(
-        robot.urdf_path,
-        robot.base_link,
-        robot.hand_link,
+    again = write_world_urdf(
+        robot,
         RealityGap(offsets_deg=2, seed=1),
         tmp_path / "again",
     )
