@@ -6,6 +6,10 @@ perceptron. Inputs are rows: ``x`` has shape ``(N, n_in)`` (a 1-D vector is one 
 
 The loss is ``½ Σ_i w_i ‖y_i − t_i‖² / Σ_i w_i`` (weighted mean over the batch); with one sample
 and ``w = 1`` it is the classic ``½‖y − t‖²`` of online back-propagation.
+
+All parameters live in one vector (:attr:`MLP.flat`; ``weights[k]`` and ``biases[k]`` are views
+of it, layer by layer, each weight matrix row-major then its bias), so :class:`Adam` updates
+the whole network in a handful of array operations instead of a handful per parameter array.
 """
 
 from __future__ import annotations
@@ -42,12 +46,20 @@ class MLP:
         self.hidden = hidden
         self.output = output
         rng = rng if rng is not None else np.random.default_rng(0)
+        pairs = list(zip(self.sizes[:-1], self.sizes[1:], strict=True))
+        self.flat = np.zeros(sum(n_in * n_out + n_out for n_in, n_out in pairs))
+        """Every parameter, layer by layer: W0 (row-major), b0, W1, b1, ..."""
         self.weights: list[np.ndarray] = []
         self.biases: list[np.ndarray] = []
-        for n_in, n_out in zip(self.sizes[:-1], self.sizes[1:], strict=True):
+        start = 0
+        for n_in, n_out in pairs:
+            weight = self.flat[start : start + n_in * n_out].reshape(n_in, n_out)
+            start += n_in * n_out
             limit = np.sqrt(6.0 / (n_in + n_out))  # Glorot uniform
-            self.weights.append(rng.uniform(-limit, limit, (n_in, n_out)))
-            self.biases.append(np.zeros(n_out))
+            weight[...] = rng.uniform(-limit, limit, (n_in, n_out))
+            self.weights.append(weight)
+            self.biases.append(self.flat[start : start + n_out])
+            start += n_out
 
     # -- forward and backward ---------------------------------------------------------------
 
@@ -103,6 +115,22 @@ class MLP:
                 delta = delta * self._act_grad(acts[k], False)
         return d_w, d_b, delta
 
+    def input_gradient(self, acts: list[np.ndarray], d_out: np.ndarray) -> np.ndarray:
+        """dL/dx alone (N, n_in): :meth:`backward`'s last result without the parameter
+        gradients, for a network that only passes the gradient on (a distal teacher)."""
+        delta = d_out * self._act_grad(acts[-1], True)
+        for k in range(len(self.weights) - 1, -1, -1):
+            delta = delta @ self.weights[k].T
+            if k:
+                delta = delta * self._act_grad(acts[k], False)
+        return delta
+
+    def flatten(self, d_w: list[np.ndarray], d_b: list[np.ndarray]) -> np.ndarray:
+        """Per-layer arrays (gradients, say) laid out as :attr:`flat`."""
+        return np.concatenate(
+            [part.ravel() for pair in zip(d_w, d_b, strict=True) for part in pair]
+        )
+
     def gradients(
         self, x: np.ndarray, target: np.ndarray, sample_weight: np.ndarray | None = None
     ) -> tuple[float, list[np.ndarray], list[np.ndarray]]:
@@ -144,8 +172,8 @@ class MLP:
             b = np.asarray(params[f"b{k}"], dtype=float)
             if w.shape != self.weights[k].shape or b.shape != self.biases[k].shape:
                 raise ValueError(f"layer {k}: shape {w.shape} does not match {self.sizes}")
-            self.weights[k] = w.copy()
-            self.biases[k] = b.copy()
+            self.weights[k][...] = w
+            self.biases[k][...] = b
 
     def config(self) -> dict[str, object]:
         """JSON-able architecture: sizes and activations."""
@@ -161,7 +189,10 @@ class MLP:
 
 
 class Adam:
-    """Adam optimiser (Kingma & Ba 2015) for an :class:`MLP`; state saved as arrays."""
+    """Adam optimiser (Kingma & Ba 2015) for an :class:`MLP`; state saved as arrays.
+
+    The moments are vectors laid out as :attr:`MLP.flat`; :meth:`state` gives them per
+    parameter array (``m/W0``, ``v/b1``, ...)."""
 
     def __init__(
         self,
@@ -175,8 +206,8 @@ class Adam:
         self.learning_rate = learning_rate
         self.beta1, self.beta2, self.eps = beta1, beta2, eps
         self.t = 0
-        self.m = {k: np.zeros_like(v) for k, v in net.params().items()}
-        self.v = {k: np.zeros_like(v) for k, v in net.params().items()}
+        self.m = np.zeros_like(net.flat)
+        self.v = np.zeros_like(net.flat)
 
     def step(
         self, x: np.ndarray, target: np.ndarray, sample_weight: np.ndarray | None = None
@@ -190,28 +221,35 @@ class Adam:
         """One Adam update from given gradients (as returned by :meth:`MLP.backward`)."""
         self.t += 1
         lr = self.learning_rate * np.sqrt(1 - self.beta2**self.t) / (1 - self.beta1**self.t)
-        for k in range(len(d_w)):
-            for name, grad, param in (
-                (f"W{k}", d_w[k], self.net.weights[k]),
-                (f"b{k}", d_b[k], self.net.biases[k]),
-            ):
-                m, v = self.m[name], self.v[name]
-                m *= self.beta1
-                m += (1 - self.beta1) * grad
-                v *= self.beta2
-                v += (1 - self.beta2) * grad * grad
-                param -= lr * m / (np.sqrt(v) + self.eps)
+        grad = self.net.flatten(d_w, d_b)
+        m, v = self.m, self.v
+        m *= self.beta1
+        m += (1 - self.beta1) * grad
+        v *= self.beta2
+        v += (1 - self.beta2) * grad * grad
+        self.net.flat -= lr * m / (np.sqrt(v) + self.eps)
+
+    def _per_array(self, moment: np.ndarray) -> dict[str, np.ndarray]:
+        """``moment`` (laid out as :attr:`MLP.flat`) cut into the network's parameter arrays."""
+        out: dict[str, np.ndarray] = {}
+        start = 0
+        for k, (w, b) in enumerate(zip(self.net.weights, self.net.biases, strict=True)):
+            out[f"W{k}"] = moment[start : start + w.size].reshape(w.shape)
+            start += w.size
+            out[f"b{k}"] = moment[start : start + b.size]
+            start += b.size
+        return out
 
     def state(self) -> dict[str, np.ndarray]:
-        """Optimiser state as arrays (moments and step count)."""
-        out = {f"m/{k}": v.copy() for k, v in self.m.items()}
-        out.update({f"v/{k}": v.copy() for k, v in self.v.items()})
+        """Optimiser state as arrays (moments per parameter array, and step count)."""
+        out = {f"m/{k}": v.copy() for k, v in self._per_array(self.m).items()}
+        out.update({f"v/{k}": v.copy() for k, v in self._per_array(self.v).items()})
         out["t"] = np.array(self.t)
         return out
 
     def load_state(self, state: dict[str, np.ndarray]) -> None:
         """Restore :meth:`state`."""
         self.t = int(state["t"])
-        for k in self.m:
-            self.m[k] = np.array(state[f"m/{k}"], dtype=float)
-            self.v[k] = np.array(state[f"v/{k}"], dtype=float)
+        for moment, prefix in ((self.m, "m/"), (self.v, "v/")):
+            for k, part in self._per_array(moment).items():
+                part[...] = np.asarray(state[prefix + k], dtype=float)

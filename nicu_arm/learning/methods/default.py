@@ -234,7 +234,7 @@ class DefaultMethod(Method):
         g_acts = self.model.net.forward_all(x)
         u = g_acts[-1]
         f_acts = self.forward_net.forward_all(u)
-        _, _, d_u = self.forward_net.backward(f_acts, (f_acts[-1] - x) / n)
+        d_u = self.forward_net.input_gradient(f_acts, (f_acts[-1] - x) / n)
         d_u += self.hyper["redundancy_weight"] * (u - u_sample) / n
         d_u += (u - np.clip(u, -1.0, 1.0)) / n
         d_w, d_b, _ = self.model.net.backward(g_acts, d_u)

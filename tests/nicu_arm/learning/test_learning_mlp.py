@@ -82,3 +82,29 @@ def test_input_gradient_matches_finite_differences():
         step[idx] = eps
         numeric = np.sum(d_out * (net.forward(x + step) - net.forward(x - step))) / (2 * eps)
         assert numeric == pytest.approx(d_x[idx], rel=1e-5, abs=1e-8)
+
+
+def test_input_gradient_alone_is_backwards_last_result():
+    rng = np.random.default_rng(6)
+    net = MLP((4, 8, 8, 3), "tanh", "linear", rng=rng)
+    acts = net.forward_all(rng.normal(size=(5, 4)))
+    d_out = rng.normal(size=(5, 3))
+    np.testing.assert_array_equal(net.input_gradient(acts, d_out), net.backward(acts, d_out)[2])
+
+
+def test_parameters_are_views_of_one_vector_and_adam_state_round_trips():
+    rng = np.random.default_rng(7)
+    net = MLP((3, 5, 2), "tanh", "linear", rng=rng)
+    assert net.flat.size == 3 * 5 + 5 + 5 * 2 + 2
+    net.flat[:] = np.arange(net.flat.size)
+    assert net.weights[0][0, 1] == 1 and net.biases[0][0] == 15 and net.biases[1][1] == 31
+    opt = Adam(net, 1e-2)
+    x, t = rng.normal(size=(8, 3)), rng.normal(size=(8, 2))
+    opt.step(x, t)
+    state = opt.state()
+    assert state["m/W0"].shape == (3, 5) and state["v/b1"].shape == (2,)
+    twin = Adam(MLP.from_config(net.config(), net.params()), 1e-2)
+    twin.load_state(state)
+    opt.step(x, t)
+    twin.step(x, t)
+    np.testing.assert_array_equal(twin.net.flat, net.flat)
