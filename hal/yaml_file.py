@@ -16,6 +16,9 @@ from hal.errors import ConfigError
 
 __all__ = ["load_mapping"]
 
+_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+"""libyaml's safe loader where PyYAML was built with it (about ten times faster), else PyYAML's."""
+
 
 def _describe_yaml_error(error: Exception) -> str:
     """A one-line description of a ``yaml.YAMLError``: what was wrong and where (line, column)."""
@@ -30,7 +33,7 @@ def load_mapping(path: str | Path) -> dict[str, Any]:
     """The top-level mapping of the YAML file at ``path``."""
     text = str(path)
     try:
-        document = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+        document = yaml.load(Path(path).read_text(encoding="utf-8"), Loader=_LOADER)
     except OSError as error:
         raise ConfigError(text, "(file)", f"cannot read: {error.strerror}") from error
     except yaml.YAMLError as error:

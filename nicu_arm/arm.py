@@ -64,11 +64,11 @@ _STATE_REGISTERS = (
     "moving",
 )
 
-_SETTLE_QUANTILE = 0.8
+_SETTLE_QUANTILE = 0.9
 """Fraction of moves whose first poll after the initial wait should already find them stopped."""
 _SETTLE_STEP_S = 0.002
 """Step (s) of the settle-margin tracker (see :meth:`Arm._initial_wait`)."""
-_MAX_FIRST_WAIT_FRACTION = 0.1
+_MAX_FIRST_WAIT_FRACTION = 0.25
 """The first poll comes at most this fraction of the load trip time into a move."""
 SETTLED_FRESH_S = 0.1
 """A move starts from the previous move's final reading if it is at most this old (s)."""
@@ -94,7 +94,7 @@ class Arm:
 
     Settling: after a waypoint's goals are sent, the arm first waits the time the longest joint
     travel takes at the Moving Speed cap plus a margin it learns from the moves so far (most
-    moves are then found stopped at the first poll; capped at a tenth of the watchdog's load trip
+    moves are then found stopped at the first poll; capped at a quarter of the watchdog's load trip
     time, so the watchdog still sees readings early in a move), then polls every
     ``poll_interval`` seconds until no servo reports Moving.
     """
