@@ -1,4 +1,4 @@
-"""A simulated world that is not the URDF: seeded link-length and joint-zero errors.
+"""A simulated world that is not the URDF: seeded link-length and joint-zero errors, backlash.
 
 The software (kinematics, collision check, test sets, calibration's zero pose) keeps the nominal
 URDF, as it would on a real arm; only the simulated world is built from a perturbed copy, so the
@@ -11,9 +11,12 @@ Grammar (``--reality-gap SPEC``, or ``gap=SPEC`` in a ``sim:`` port), comma-sepa
 - ``offsets=D``: every revolute joint of the chain turned at its zero by a uniform draw in
   [-D, D] degrees about its axis: the joint reads zero where the URDF's link would be D degrees
   away, which no calibration against the zero pose can see;
+- ``backlash=D``: D degrees of play between every servo's output and its link
+  (:class:`~hal.virtual.pybullet_joint.PyBulletJoint`): the link rests up to D/2 degrees off
+  what the servo reads, on the side its load pushes it to, and changes side when the load turns;
 - ``seed=N``: the draws' seed (default 0); the same spec always gives the same world.
 
-For example ``links=0.01,offsets=2,seed=1``.
+For example ``links=0.01,offsets=2,backlash=0.3,seed=1``.
 """
 
 from __future__ import annotations
@@ -32,24 +35,30 @@ __all__ = ["RealityGap", "parse_reality_gap", "perturb_chain"]
 
 @dataclass(frozen=True)
 class RealityGap:
-    """Bounds of the world's errors: ``links_m`` metres, ``offsets_deg`` degrees; ``seed``."""
+    """Bounds of the world's errors: ``links_m`` metres, ``offsets_deg`` degrees; ``seed``;
+    ``backlash_deg`` degrees of play at every servo joint."""
 
     links_m: float = 0.0
     offsets_deg: float = 0.0
     seed: int = 0
+    backlash_deg: float = 0.0
 
     def spec(self) -> str:
         """The spec string of this gap (parses back to it)."""
-        return f"links={self.links_m:g},offsets={self.offsets_deg:g},seed={self.seed}"
+        backlash = f"backlash={self.backlash_deg:g}," if self.backlash_deg else ""
+        return f"links={self.links_m:g},offsets={self.offsets_deg:g},{backlash}seed={self.seed}"
 
 
 def parse_reality_gap(text: str) -> RealityGap:
-    """Parse ``links=M,offsets=D,seed=N`` (any subset); :class:`ConfigError` naming the item."""
+    """Parse ``links=M,offsets=D,backlash=D,seed=N`` (any subset); :class:`ConfigError` naming
+    the item."""
     values: dict[str, float] = {}
     for item in filter(None, (part.strip() for part in text.split(","))):
         key, equals, value = item.partition("=")
-        if not equals or key not in ("links", "offsets", "seed"):
-            raise ConfigError(text, item, "expected links=METRES, offsets=DEGREES or seed=N")
+        if not equals or key not in ("links", "offsets", "backlash", "seed"):
+            raise ConfigError(
+                text, item, "expected links=METRES, offsets=DEGREES, backlash=DEGREES or seed=N"
+            )
         try:
             number = float(value)
         except ValueError:
@@ -60,7 +69,10 @@ def parse_reality_gap(text: str) -> RealityGap:
             raise ConfigError(text, key, f"expected an integer, got {value!r}")
         values[key] = number
     return RealityGap(
-        values.get("links", 0.0), values.get("offsets", 0.0), int(values.get("seed", 0))
+        values.get("links", 0.0),
+        values.get("offsets", 0.0),
+        int(values.get("seed", 0)),
+        values.get("backlash", 0.0),
     )
 
 

@@ -7,8 +7,8 @@ servos are ``ROBOT``'s (a shipped robot name or a robot YAML path), moved by the
 no dynamics, starts in microseconds). ``faults`` injects seeded bus faults (the grammar of
 :func:`hal.virtual.faults.parse_fault_spec`, e.g. ``drop=0.01,corrupt=0.001,seed=7``); ``gap``
 builds the simulated world from a perturbed URDF (:mod:`nicu_arm.reality_gap`, e.g.
-``links=0.01,offsets=2,seed=1``; PyBullet physics only); ``gui=1`` opens PyBullet's window
-(needs a display).
+``links=0.01,offsets=2,backlash=0.3,seed=1``; PyBullet physics only); ``gui=1`` opens
+PyBullet's window (needs a display).
 
 Importing this module registers the scheme with :func:`hal.ports.register_scheme`; the emulator
 itself (``hal.virtual``, PyBullet) is imported only when a ``sim:`` port is opened.

@@ -16,6 +16,7 @@ moved by that drive's stall torque and no-load speed behind the model's register
 from __future__ import annotations
 
 import functools
+import math
 import shutil
 import tempfile
 from collections.abc import Iterator
@@ -131,6 +132,7 @@ def _pybullet_hardware(
     robot: RobotConfig, gui: bool, realtime: bool, gap: RealityGap | None
 ) -> VirtualHardware:
     scratch = Path(tempfile.mkdtemp(prefix="nicu-arm-world-"))
+    backlash = 0.0 if gap is None else math.radians(gap.backlash_deg)
     world: PyBulletWorld | None = None
     try:
         urdf = write_world_urdf(robot, gap, scratch)
@@ -142,6 +144,7 @@ def _pybullet_hardware(
                 config.sim_mounting_offset,
                 config.physics,
                 _zero_shaft_angle(config),
+                backlash,
             )
             for config in robot.joints
         ]

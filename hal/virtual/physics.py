@@ -125,6 +125,7 @@ class PyBulletWorld:
         """Called before the world is read or changed from outside :meth:`advance`; a
         :class:`~hal.virtual.bus.VirtualBus` whose clock runs ahead lazily sets it to catch up."""
         self._joints: dict[str, PyBulletJoint] = {}
+        self._with_play: list[PyBulletJoint] = []  # servo joints with backlash
         self._held: dict[int, float] = {}
         self.client_id: int = p.connect(p.GUI if gui else p.DIRECT)
         if self.client_id < 0:
@@ -208,8 +209,11 @@ class PyBulletWorld:
         if steps:
             cid = self.client_id
             step = p.stepSimulation
+            with_play = self._with_play
             for _ in range(steps):
                 step(physicsClientId=cid)
+                for joint in with_play:  # the play is taken up as the load turns, step by step
+                    joint.take_up_play()
             self._steps += steps
             self._revision += 1
         if self.realtime:
@@ -237,22 +241,28 @@ class PyBulletWorld:
         mounting_offset_ticks: int,
         physics: ServoPhysics,
         initial_angle: float,
+        backlash: float = 0.0,
     ) -> PyBulletJoint:
         """Put a servo on ``urdf_joint`` and return its shaft.
 
         ``direction`` is +1 when the URDF angle grows with ticks, -1 when the servo is mounted
         the other way round; ``mounting_offset_ticks`` the tick at which the URDF angle is zero.
         The joint is teleported to the shaft angle ``initial_angle`` (rad), which must map inside
-        the URDF limits, and starts limp.
+        the URDF limits, and starts limp. ``backlash``: radians of play between the servo's output
+        and the link (:class:`PyBulletJoint`).
         """
         if direction not in (1, -1):
             raise ValueError(f"direction must be +1 or -1, not {direction}")
         info = self._movable(urdf_joint)
         if urdf_joint in self._joints:
             raise ValueError(f"joint {urdf_joint!r} already has a servo")
-        joint = PyBulletJoint(self, info, direction, mounting_offset_ticks, physics, initial_angle)
+        joint = PyBulletJoint(
+            self, info, direction, mounting_offset_ticks, physics, initial_angle, backlash
+        )
         self._held.pop(info.index)
         self._joints[urdf_joint] = joint
+        if backlash > 0:
+            self._with_play.append(joint)
         joint.command(joint.drive)
         self.set_joint_angles({urdf_joint: joint.joint_angle(initial_angle)})
         return joint

@@ -45,6 +45,17 @@ Present Load reads the Torque Limit and the firmware's overload detection trips 
 time, as on a real servo stalled against its stop. :meth:`PyBulletWorld.set_joint_angles` (a
 teleport, ``resetJointState``) ignores limits in PyBullet, so it checks them itself and re-sends
 the motor targets afterwards.
+
+Backlash (optional, ``backlash`` radians of play between the servo's output and its link). The
+PyBullet joint is the link; the servo reads and drives its output, which sits half the play ahead
+of the link in the direction the motor pushes: ``q_output = q_link + flank * backlash / 2`` with
+``flank`` the side the motor pushes on. The position loop closes on the output, so a link held
+against gravity rests half the play short of the goal, on the side the load pushes it to. The
+model is quasi-static: the flank changes only when the link is at rest at its goal and the
+holding torque has pointed past :data:`FLANK_SWITCH_FRACTION` of the stall torque the other way
+for :data:`FLANK_SWITCH_STEPS` physics steps (the link then moves across the play); while
+it moves, the output stays on its flank; a limp servo keeps its flank. Until the first hold the
+output sits centred in the play.
 """
 
 from __future__ import annotations
@@ -65,6 +76,8 @@ if TYPE_CHECKING:
     from hal.virtual.physics import PyBulletWorld
 
 __all__ = [
+    "FLANK_SWITCH_FRACTION",
+    "FLANK_SWITCH_STEPS",
     "LIMP_FRICTION_FRACTION",
     "MOVING_SPEED_THRESHOLD",
     "JointInfo",
@@ -80,6 +93,12 @@ explicit integration lets a fully limp NICU arm (1 g gripper links) blow up at a
 
 MOVING_SPEED_THRESHOLD = 0.05
 """Shaft speed (rad/s, about 4 Present Speed units) above which a driven shaft counts as moving."""
+
+FLANK_SWITCH_FRACTION = 0.02
+"""Motor torque, as a fraction of the stall torque, that takes up the backlash the other way."""
+FLANK_SWITCH_STEPS = 5
+"""Physics steps the link must be held at rest against its flank before the play is taken up the
+other way (so the torque that stops a move is not mistaken for the load)."""
 
 _FULL_DUTY_P_TICKS = 256
 """P * error_ticks at which the firmware's duty reaches 100 %."""
@@ -119,7 +138,8 @@ class PyBulletJoint:
 
     Made by :meth:`PyBulletWorld.add_joint`. Angles in shaft radians, speeds in rad/s, torques
     in N*m, all counter-clockwise positive as the servo counts ticks. Starts limp (Torque Enable
-    is 0 at power-on) until the first :meth:`command` with ``torque_enabled``.
+    is 0 at power-on) until the first :meth:`command` with ``torque_enabled``. ``backlash``
+    (radians, >= 0) is the play between the output and the link (see the module docstring).
     """
 
     def __init__(
@@ -130,7 +150,10 @@ class PyBulletJoint:
         mounting_offset_ticks: int,
         physics: ServoPhysics,
         initial_angle: float,
+        backlash: float = 0.0,
     ) -> None:
+        if backlash < 0:
+            raise ValueError(f"backlash must be >= 0 rad, not {backlash}")
         self._world = world
         self._info = info
         self.direction = direction
@@ -140,6 +163,9 @@ class PyBulletJoint:
         self._tick = ticks_to_radians(1, physics.ticks_per_revolution)  # one tick, rad
         self._state: tuple[int, DriveCommand, ShaftState] | None = None  # (revision, drive, state)
         self._drive = DriveCommand.limp(initial_angle, rpm_to_rad_s(physics.no_load_speed_rpm))
+        self._half_play = backlash / 2
+        self._flank = 0  # -1 / +1: the side of the play the output pushes on; 0 centred
+        self._steps_held_other_way = 0  # physics steps the link has been held against its flank
 
     @property
     def urdf_joint(self) -> str:
@@ -183,7 +209,10 @@ class PyBulletJoint:
 
     def _measure(self) -> ShaftState:
         q, dq, torque = self._world._joint_state(self._info.index)
-        angle = self.shaft_angle(q)
+        output = q
+        if self._half_play:  # the output sits where it reaches its goal with the link on target
+            output += self.joint_angle(self._drive.goal_angle) - self._link_goal()
+        angle = self.shaft_angle(output)
         velocity = self.direction * dq
         moving = self.driving and (
             abs(self._drive.goal_angle - angle) > self._tick
@@ -194,17 +223,53 @@ class PyBulletJoint:
         elif self._pushing_against_stop(q):
             # PyBullet's limit constraint holds the joint and its motor reports ~0 N*m; the real
             # motor stalls against the stop at its whole torque cap.
-            torque = math.copysign(
-                self._drive.max_torque, self.joint_angle(self._drive.goal_angle) - q
-            )
+            torque = math.copysign(self._drive.max_torque, self._link_goal() - q)
         return ShaftState(
             angle=angle, velocity=velocity, torque=self.direction * torque, moving=moving
         )
 
+    def take_up_play(self) -> None:
+        """Check the flank against the motor torque PyBullet applied in the last step (called by
+        the world after every step of a joint with backlash)."""
+        q, dq, _, torque = p.getJointState(
+            self._world.body_id, self._info.index, physicsClientId=self._world.client_id
+        )
+        self._take_up_play(q, dq, torque)
+
+    def _take_up_play(self, q: float, dq: float, torque: float) -> None:
+        """With the link (URDF angle ``q`` rad, speed ``dq`` rad/s) held at rest at its goal by a
+        ``torque`` (N*m) of at least :data:`FLANK_SWITCH_FRACTION` of the stall torque against
+        its flank for :data:`FLANK_SWITCH_STEPS` steps, move the output to the other flank and
+        re-aim the link."""
+        flank = 1 if torque > 0 else -1
+        holding_the_other_way = (
+            self.driving
+            and flank != self._flank
+            and abs(torque) >= FLANK_SWITCH_FRACTION * self.physics.stall_torque_nm
+            and abs(dq) <= MOVING_SPEED_THRESHOLD
+            and abs(self._link_goal() - q) <= self._tick
+        )
+        self._steps_held_other_way = self._steps_held_other_way + 1 if holding_the_other_way else 0
+        if self._steps_held_other_way >= FLANK_SWITCH_STEPS:
+            self._flank = flank
+            self._steps_held_other_way = 0
+            self._apply()
+
+    def _link_goal(self) -> float:
+        """The URDF angle (rad) the motor drives the link to: where the output reaches its goal
+        pushing on its flank, but no further than the stop when the output can reach its goal
+        inside the play with the link at the stop."""
+        goal = self.joint_angle(self._drive.goal_angle)
+        target = goal - self._flank * self._half_play
+        lower, upper = self._info.lower, self._info.upper
+        if lower <= upper and lower - self._half_play <= goal <= upper + self._half_play:
+            target = min(max(target, lower), upper)
+        return target
+
     def _pushing_against_stop(self, q: float) -> bool:
         """Whether the joint (URDF angle ``q``, rad) sits at a URDF limit, its mechanical stop,
         with the goal beyond it."""
-        goal = self.joint_angle(self._drive.goal_angle)
+        goal = self._link_goal()
         info = self._info
         at_lower = q <= info.lower + self._tick and goal < info.lower - self._tick
         at_upper = q >= info.upper - self._tick and goal > info.upper + self._tick
@@ -229,7 +294,7 @@ class PyBulletJoint:
             self._world.body_id,
             self._info.index,
             p.POSITION_CONTROL,
-            targetPosition=self.joint_angle(d.goal_angle),
+            targetPosition=self._link_goal(),
             targetVelocity=0.0,
             positionGain=gain,
             velocityGain=1.0,

@@ -118,9 +118,10 @@ def add_world_arguments(parser: argparse.ArgumentParser, *, faults: bool = True)
         "--reality-gap",
         metavar="SPEC",
         help="simulator only: build the simulated arm from a perturbed URDF, e.g. "
-        "'links=0.01,offsets=2,seed=1' (every link longer or shorter by up to 0.01 m, every "
-        "joint's zero turned by up to 2 degrees, seeded); the software keeps the nominal URDF. "
-        "The same as --port 'sim:ROBOT?gap=SPEC'",
+        "'links=0.01,offsets=2,backlash=0.3,seed=1' (every link longer or shorter by up to "
+        "0.01 m, every joint's zero turned by up to 2 degrees, seeded; 0.3 degrees of play "
+        "between each servo and its link, taken up on the side the load pushes); the software "
+        "keeps the nominal URDF. The same as --port 'sim:ROBOT?gap=SPEC'",
     )
     if faults:
         parser.add_argument(

@@ -10,6 +10,7 @@ import pytest
 from reaching import reachable_goal
 
 from hal.errors import ConfigError
+from nicu_arm.backends import open_session
 from nicu_arm.cli import main
 from nicu_arm.kinematics import Kinematics
 from nicu_arm.reality_gap import RealityGap, parse_reality_gap
@@ -20,8 +21,9 @@ from nicu_arm.world_urdf import write_world_urdf
 def test_the_grammar() -> None:
     assert parse_reality_gap("links=0.01,offsets=2,seed=1") == RealityGap(0.01, 2.0, 1)
     assert parse_reality_gap("offsets=0.5") == RealityGap(0.0, 0.5, 0)
-    gap = RealityGap(0.004, 1.5, 7)
-    assert parse_reality_gap(gap.spec()) == gap
+    assert parse_reality_gap("backlash=0.3,seed=2") == RealityGap(seed=2, backlash_deg=0.3)
+    for gap in (RealityGap(0.004, 1.5, 7), RealityGap(0.01, 2, 1, backlash_deg=0.3)):
+        assert parse_reality_gap(gap.spec()) == gap
     for bad, where in [("links=-1", "links"), ("speed=2", "speed=2"), ("seed=1.5", "seed")]:
         with pytest.raises(ConfigError) as caught:
             parse_reality_gap(bad)
@@ -60,6 +62,24 @@ def test_links_and_offsets_move_the_hand_by_about_their_size(tmp_path: Path) -> 
         tmp_path / "again",
     )
     assert again.read_text() == offsets.read_text()
+
+
+def test_backlash_puts_the_true_hand_off_what_the_joints_say() -> None:
+    """With play at every joint only, the servos reach their goals while the true hand rests
+    on the side gravity pushes it to: off the forward kinematics by about the play's size."""
+    robot = load_robot("nicu")
+    kinematics = Kinematics.from_robot(robot)
+    offsets_mm = []
+    for spec in ("seed=1", "backlash=1,seed=1"):
+        with open_session(robot, f"sim:nicu?gap={spec}") as session:
+            arm = session.arm
+            arm.move(arm.with_learned(np.radians([10.0, -40.0, -30.0, -60.0])))
+            joints = arm.read_joints()[arm.learned_columns]
+            sensed = np.asarray(kinematics.forward(joints[None, :]))[0]
+            offsets_mm.append(1000 * np.linalg.norm(session.simulator.hand_position() - sensed))
+    assert offsets_mm[0] < 0.05
+    # half of 1 degree at each of four joints, 0.1-0.45 m from the hand: a few millimetres
+    assert 0.5 < offsets_mm[1] < 8
 
 
 def test_reach_on_a_gap_reports_the_true_error_beside_the_sensed_one(

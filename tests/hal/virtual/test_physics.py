@@ -394,3 +394,26 @@ def test_nicu_hand_moves_with_the_elbow() -> None:
         assert abs(elbow.state().angle - shaft(goals["elbow"] + 200)) <= TICK
         moved = float(np.linalg.norm(world.link_position("r_hand") - before))
         assert 0.02 < moved < 0.1  # 200 ticks = 17.6 degrees on a ~0.2 m forearm + hand
+
+
+def test_backlash_lets_the_link_rest_half_the_play_off_on_the_loaded_side(
+    world: PyBulletWorld,
+) -> None:
+    play = math.radians(2.0)
+    shoulder = world.add_joint("shoulder", 1, 2048, MX64, shaft(2048), backlash=play)
+    elbow = world.add_joint("elbow", 1, 2048, MX64, shaft(2048))
+    elbow.command(drive(shaft(2048)))
+    offsets = []
+    for goal_deg in (30.0, 130.0):  # gravity pulls the arm one way, then (past straight down) back
+        goal = shaft(2048) + math.radians(goal_deg)
+        shoulder.command(drive(goal))
+        world.advance(1.0)
+        state = shoulder.state()
+        assert abs(state.angle - goal) <= TICK  # the servo reads its goal ...
+        assert not state.moving
+        link = world.joint_angle("shoulder")  # ... while the link rests half the play away
+        offset = link - math.radians(goal_deg)
+        assert abs(abs(offset) - play / 2) < 2 * TICK
+        assert math.copysign(1.0, offset) == -math.copysign(1.0, state.torque)  # on the load's side
+        offsets.append(offset)
+    assert offsets[0] * offsets[1] < 0
