@@ -85,7 +85,7 @@ def configure_servo(bus: Bus, joint: JointConfig, settings: dict[str, int]) -> N
 def switch_baudrate(bus: Bus, robot: RobotConfig) -> None:
     """Set every servo, answering at ``bus``'s baud rate now, to the robot config's baud rate
     (bps); they answer at the new rate from the next packet on."""
-    value = register_from_baudrate(robot.bus.baudrate)
+    value = register_from_baudrate(robot.bus.baudrate, robot.bus.protocol)
     for joint in robot.joints:
         check_writable(bus, joint)
         bus.write(joint.servo_id, control_table(joint.model), "baud_rate", value)

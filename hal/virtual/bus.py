@@ -7,9 +7,13 @@ Timing model (all in simulated seconds, :attr:`VirtualBus.now`):
 - A packet is executed when its last byte has arrived. Its reply starts the servo's Return Delay
   later and its bytes arrive one by one at the servo's baud rate; :meth:`VirtualBus.read` returns
   the bytes that have arrived by ``now``.
-- BULK_READ: the listed servos answer in request order (a repeated ID once), each its Return
-  Delay after the previous reply's last byte. Like the firmware, which waits to see the previous
-  servo's status packet, the chain stops at the first listed servo that does not answer.
+- The bus speaks its servos' protocol (1.0 or 2.0; one per bus): it parses the byte stream with
+  that protocol's parser and lets each servo's dispatch answer.
+- Broadcast reads (1.0 BULK_READ; 2.0 SYNC_READ and BULK_READ): the listed servos answer in
+  request order (a repeated ID once), each its Return Delay after the previous reply's last
+  byte. Like the firmware, which waits to see the previous servo's status packet, the chain stops
+  at the first listed servo that does not answer. A 2.0 broadcast PING is answered by every
+  servo, in ID order, each its Return Delay after the previous reply.
 - Servos see only bytes sent at their own baud rate (within 3 %); other bytes are lost to them.
 - The :class:`~hal.virtual.joint_model.World` and the servos' firmware follow the clock lazily:
   bytes on the wire and the port waiting for them only move :attr:`VirtualBus.now`; the World,
@@ -42,15 +46,11 @@ from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from hal import protocol1, protocol2
 from hal.baud import baud_matches
-from hal.packet_stream import ParsedPacket
-from hal.protocol1 import (
-    BROADCAST_ID,
-    BULK_READ,
-    BulkReadEntry,
-    InstructionParser,
-    bulk_read_entries,
-)
+from hal.packet_stream import InstructionPacket, PacketStream, ParsedPacket
+from hal.protocol1 import BROADCAST_ID
+from hal.virtual import protocol1_dispatch, protocol2_dispatch
 from hal.virtual.joint_model import World
 from hal.virtual.servo import VirtualServo
 
@@ -137,17 +137,32 @@ class VirtualBus:
 
     def __init__(self, servos: list[VirtualServo], world: World | None = None) -> None:
         self.servos: list[VirtualServo] = list(servos)
+        protocols = {servo.protocol for servo in self.servos}
+        if len(protocols) > 1:
+            raise ValueError(
+                "one virtual bus carries one protocol; got servos speaking "
+                + " and ".join(f"Protocol {p:g}" for p in sorted(protocols))
+            )
+        self.protocol: float = protocols.pop() if protocols else 1.0
+        """The protocol on this bus (its servos'; 1.0 for a bus without servos)."""
         self.world = world
         self.reply_filter: ReplyFilter | None = None
         self._now = 0.0
         self._synced = 0.0  # simulated time the World and the servos have been advanced to
-        self._parser = InstructionParser()
+        self._parser: PacketStream
+        if self.protocol == 2.0:
+            self._parser = protocol2.InstructionParser()
+            self._reply_order = protocol2_dispatch.reply_order
+        else:
+            self._parser = protocol1.InstructionParser()
+            self._reply_order = protocol1_dispatch.reply_order
         self._parser_baudrate: int | None = None
         self._fed = 0  # bytes fed to the parser so far
         self._incoming: deque[_InFlight] = deque()  # in arrival order, see _queue
         self._timers: list[tuple[float, int, Callable[[], None]]] = []  # heap: (due s, n, action)
         self._timer_count = itertools.count()
-        self._bulk_entries: dict[bytes, tuple[BulkReadEntry, ...]] = {}  # BULK_READ params ->
+        # broadcast read parameters -> (IDs in answer order or None: all by ID, stop at a gap)
+        self._orders: dict[tuple[int, bytes], tuple[list[int] | None, bool] | None] = {}
         if world is not None and hasattr(world, "before_access"):
             world.before_access = self._sync
 
@@ -305,25 +320,31 @@ class VirtualBus:
                 replies.setdefault(servo_id, (servo, servo_baud, reply))
                 if target != BROADCAST_ID:
                     self._schedule(servo_id, reply, now + servo.return_delay, servo_baud)
-        if parsed.checksum_ok and target == BROADCAST_ID and parsed.packet.instruction == BULK_READ:
-            self._schedule_bulk_read(parsed, replies)
+        if parsed.checksum_ok and target == BROADCAST_ID and replies:
+            self._schedule_broadcast_replies(parsed.packet, replies)
 
-    def _schedule_bulk_read(
-        self, parsed: ParsedPacket, replies: dict[int, tuple[VirtualServo, int, bytes]]
+    def _schedule_broadcast_replies(
+        self, packet: InstructionPacket, replies: dict[int, tuple[VirtualServo, int, bytes]]
     ) -> None:
+        key = (packet.instruction, packet.params)
+        if key in self._orders:
+            order = self._orders[key]
+        else:  # a client repeats the same group read: decode its parameters once
+            order = self._reply_order(packet)
+            if len(self._orders) >= 64:
+                self._orders.clear()
+            self._orders[key] = order
+        if order is None:
+            return
+        ids, stop_at_gap = order
         moment = self._now
-        params = parsed.packet.params
-        entries = self._bulk_entries.get(params)
-        if entries is None:  # a client repeats the same BULK_READ: decode its parameters once
-            entries = tuple(bulk_read_entries(params) or ())
-            if len(self._bulk_entries) >= 64:
-                self._bulk_entries.clear()
-            self._bulk_entries[bytes(params)] = entries
-        for entry in entries:
-            if entry.servo_id not in replies:
-                break
-            servo, servo_baud, reply = replies[entry.servo_id]
-            moment = self._schedule(entry.servo_id, reply, moment + servo.return_delay, servo_baud)
+        for servo_id in sorted(replies) if ids is None else ids:
+            if servo_id not in replies:
+                if stop_at_gap:
+                    break
+                continue
+            servo, servo_baud, reply = replies[servo_id]
+            moment = self._schedule(servo_id, reply, moment + servo.return_delay, servo_baud)
 
     def _schedule(self, servo_id: int, data: bytes, start: float, baudrate: int) -> float:
         """Queue a reply; returns when its last byte would arrive (before any filter)."""

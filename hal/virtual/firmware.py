@@ -2,25 +2,32 @@
 
 :class:`Firmware` runs on a :class:`~hal.virtual.memory.MemoryImage` and a shaft
 (:class:`~hal.virtual.joint_model.JointModel`; without one the shaft stays at tick 2048). It is
-the same for every protocol: an instruction dispatch writes the memory and calls
+the same for every protocol and memory layout: it finds the registers it drives and reports
+through :class:`~hal.register_roles.RegisterRoles` (Moving Speed or Profile Velocity, Torque Limit
+or Goal PWM, ...). An instruction dispatch writes the memory and calls
 :meth:`Firmware.after_write`, :meth:`Firmware.refresh_present` before it reads, and
-:meth:`Firmware.apply_shutdown` with each status packet's error bits.
+:meth:`Firmware.apply_shutdown` with each status packet's error bits (1.0) or the conditions
+(2.0). The names below are Protocol 1.0's; the roles module gives their 2.0 counterparts.
 
-Drive. Whenever a drive register (Goal Position, Moving Speed, Torque Limit, Torque Enable, the
+Drive. Whenever a drive register (Goal Position, the speed cap, the torque cap, Torque Enable, the
 P/I/D gains) changes, the joint gets a :class:`~hal.virtual.joint_model.DriveCommand`: goal in
-shaft radians, Moving Speed as a speed cap in rad/s (0: the no-load speed), Torque Limit as a
-torque cap in N*m (Torque Limit / 1023 x stall torque); conversions in :mod:`hal.units`.
+shaft radians, the speed cap in rad/s (0: the no-load speed), the torque cap in N*m (Torque Limit
+/ 1023 or Goal PWM / 885 x stall torque), the gains in 1.0 units. Operating Mode (2.0) is stored;
+the shaft is always position-controlled, and Homing Offset, Profile Acceleration and Drive Mode
+are stored but not applied.
 
-Present values. Present Position (ticks, modulo one turn), Speed (speed units) and Load (0.1 % of
-the stall torque; both sign-magnitude, bit 10 clockwise), Moving and Realtime Tick (ms of
-simulated time, 15 bits) are read from the shaft whenever the memory is read.
+Present values. Present Position (ticks, modulo one turn), Speed (speed units) and Load (encoded
+as the layout's role says), Moving and Realtime Tick (ms of simulated time, 15 bits) are read from
+the shaft whenever the memory is read.
 
 Conditions (bits 0x01 input voltage, 0x04 overheating, 0x20 overload: the bits of Protocol 1.0's
-error byte and of the Shutdown register) are active while Present Voltage lies outside [Min, Max
-Voltage Limit], Present Temperature above Temperature Limit, and while the overload latch is set.
-Whenever an error byte (conditions plus instruction bits) meets the Shutdown mask, Torque Limit is
-set to 0 and the joint gets a zero-torque drive; writing a non-zero Torque Limit re-enables, but
-only sticks once the masked condition has cleared. Conditions are checked when a packet is
+error byte, of 2.0's Hardware Error Status and of the Shutdown register on both) are active while
+Present Voltage lies outside [Min, Max Voltage Limit], Present Temperature above Temperature
+Limit, and while the overload latch is set. Whenever an error byte (conditions plus instruction
+bits) meets the Shutdown mask, Torque Limit is set to 0 and the joint gets a zero-torque drive;
+writing a non-zero Torque Limit re-enables, but only sticks once the masked condition has
+cleared. On 2.0 a shutdown turns Torque Enable off and latches the bits in Hardware Error Status
+until a reboot (:attr:`Firmware.hardware_error`). Conditions are checked when a packet is
 handled, by the setters, and at a clock step that changes one of them.
 
 Dynamics (:meth:`Firmware.advance`, called by the bus at every clock step)
@@ -59,16 +66,12 @@ from collections.abc import Mapping
 
 from hal.control_table import ServoPhysics
 from hal.errors import InputVoltageError, OverheatingError, OverloadError
+from hal.register_roles import roles_for
 from hal.units import (
-    LOAD_UNITS_AT_STALL,
-    TORQUE_FULL_SCALE,
-    encode_signed_magnitude,
-    moving_speed_limit,
     radians_to_ticks,
     register_from_volts,
     rpm_to_rad_s,
     ticks_to_radians,
-    torque_limit_to_nm,
 )
 from hal.virtual.joint_model import DriveCommand, JointModel
 from hal.virtual.memory import MemoryImage
@@ -86,9 +89,6 @@ DEFAULT_OVERLOAD_TIME_S = 1.0
 
 _STATIC_POSITION = 2048  # shaft position (ticks) of a servo without a joint model
 _DEFAULT_SUPPLY_V = 12.0  # the supply voltage at power-on
-_DRIVE_REGISTERS = frozenset(
-    {"goal_position", "moving_speed", "torque_limit", "torque_enable", "p_gain", "i_gain", "d_gain"}
-)
 
 
 class Firmware:
@@ -115,9 +115,9 @@ class Firmware:
             raise ValueError(f"overload_time must be >= 0 s, got {overload_time}")
         table = image.table
         physics = physics or table.physical
-        if physics.ticks_per_revolution > 0x10000:
-            raise ValueError(f"{table.model}: Present Position does not fit its 2 bytes")
         self.image = image
+        self.roles = roles = roles_for(table)
+        """Which register plays which role in this layout (:mod:`hal.register_roles`)."""
         self.thermal = thermal or ThermalModel()
         self.overload_time = overload_time
         self.ram_overrides: dict[str, int] = dict(ram_overrides or {})
@@ -131,25 +131,25 @@ class Firmware:
         self._ticks = physics.ticks_per_revolution
         self._rad_s_per_speed_unit = rpm_to_rad_s(physics.speed_unit_rpm)
         # the hot path (every clock step, every packet) reads and writes these registers by
-        # address: unsigned, of the sizes given here
+        # address: (address, size, signed)
         self._memory = image.data
-        self._torque_limit_at = image.unsigned_at("torque_limit", 2)
+        self._torque_cap_at = self._slot(roles.torque_cap)
         self._torque_enable_at = image.unsigned_at("torque_enable", 1)
         self._id_at = image.unsigned_at("id", 1)
-        self._one_byte = {
-            name: image.unsigned_at(name, 1)
-            for name in ("min_voltage_limit", "max_voltage_limit", "temperature_limit")
-        }
         self._present_at = (
-            image.unsigned_at("realtime_tick", 2),
-            image.unsigned_at("present_position", 2),
-            image.unsigned_at("present_speed", 2),
-            image.unsigned_at("present_load", 2),
+            self._slot("realtime_tick"),
+            self._slot("present_position"),
+            self._slot(roles.present_speed),
+            self._slot(roles.present_load),
             image.unsigned_at("moving", 1),
         )
+        self._drive_registers = frozenset(
+            {"goal_position", "torque_enable", roles.speed_cap, roles.torque_cap, *roles.gains}
+        )
         # the bytes holding the drive registers: unchanged bytes, unchanged drive command
-        drive = [table[name] for name in _DRIVE_REGISTERS]
+        drive = [table[name] for name in self._drive_registers]
         self._drive_span = (min(r.address for r in drive), max(r.end for r in drive))
+        self._hardware_error = 0  # Protocol 2.0: condition bits latched by a shutdown
         self._voltage = register_from_volts(_DEFAULT_SUPPLY_V)  # 0.1 V units
         self._temperature = self.thermal.ambient_c  # degC, unrounded
         self._overload = False
@@ -158,7 +158,36 @@ class Firmware:
         """Whether the servo has power (False after :meth:`power_off`; read-only outside)."""
         self.power_cycle()
 
+    def _slot(self, name: str) -> tuple[int, int, bool]:
+        register = self.image.table[name]
+        return register.address, register.size, register.signed
+
+    def _value(self, slot: tuple[int, int, bool]) -> int:
+        address, size, signed = slot
+        return int.from_bytes(self._memory[address : address + size], "little", signed=signed)
+
+    def _store(self, slot: tuple[int, int, bool], value: int) -> None:
+        address, size, signed = slot
+        self._memory[address : address + size] = value.to_bytes(size, "little", signed=signed)
+
     # -- state -------------------------------------------------------------------------------
+
+    @property
+    def hardware_error(self) -> int:
+        """Protocol 2.0's Hardware Error Status: the condition bits (same bits as 1.0's error
+        byte: 0x01 input voltage, 0x04 overheating, 0x20 overload) that met the Shutdown mask,
+        latched until a reboot or power cycle. Always 0 on Protocol 1.0."""
+        return self._hardware_error
+
+    @property
+    def driving(self) -> bool:
+        """Whether the motor drives: powered, Torque Enable 1 and a non-zero torque cap."""
+        memory = self._memory
+        return (
+            self.powered
+            and memory[self._torque_enable_at] == 1
+            and self._value(self._torque_cap_at) != 0
+        )
 
     @property
     def voltage_register(self) -> int:
@@ -173,7 +202,7 @@ class Firmware:
     def set_supply_voltage(self, volts: float) -> None:
         """Set the supply voltage (V); outside the voltage limits raises the Input Voltage bit."""
         self._voltage = max(0, min(255, register_from_volts(volts)))
-        self.image.set("present_voltage", self._voltage)
+        self.image.set(self.roles.present_voltage, self._voltage)
         self.apply_shutdown(self.condition_bits())
 
     def set_temperature(self, celsius: float) -> None:
@@ -194,10 +223,10 @@ class Firmware:
     def condition_bits(self) -> int:
         """Error bits of the conditions active now (input voltage, overheating, overload)."""
         bits = 0
-        memory, at = self._memory, self._one_byte
-        if not memory[at["min_voltage_limit"]] <= self._voltage <= memory[at["max_voltage_limit"]]:
+        get = self.image.get
+        if not get("min_voltage_limit") <= self._voltage <= get("max_voltage_limit"):
             bits |= InputVoltageError.bit
-        if self._temperature_register() > memory[at["temperature_limit"]]:
+        if self._temperature_register() > get("temperature_limit"):
             bits |= OverheatingError.bit
         if self._overload:
             bits |= OverloadError.bit
@@ -216,9 +245,8 @@ class Firmware:
         if seconds <= 0:
             return
         memory = self._memory
-        limit_at = self._torque_limit_at
-        torque_limit = memory[limit_at] | memory[limit_at + 1] << 8
-        driving = self.powered and torque_limit > 0 and memory[self._torque_enable_at] == 1
+        torque_cap = self._value(self._torque_cap_at)
+        driving = self.powered and torque_cap != 0 and memory[self._torque_enable_at] == 1
         state = self._joint.state() if driving and self._joint is not None else None
         stall_torque = self._stall_torque
         load = abs(state.torque) / stall_torque if state is not None else 0.0
@@ -242,7 +270,7 @@ class Firmware:
             changed = after != before
         if changed:
             self.image.set("present_temperature", after)
-        cap = torque_limit / TORQUE_FULL_SCALE * stall_torque  # torque_limit_to_nm, inlined
+        cap = self.roles.torque_cap_nm(torque_cap, stall_torque)
         # stalled: short of its goal, the shaft gets (nearly) all the torque the cap allows
         if (
             state is not None
@@ -277,9 +305,11 @@ class Firmware:
         self.powered = True
         self._overload = False
         self._stall_time = 0.0
+        self._hardware_error = 0
+        roles = self.roles
         image.load_ram_defaults()
-        image.set("torque_limit", image.get("max_torque"))
-        image.set("present_voltage", self._voltage)
+        image.set(roles.torque_cap, image.get(roles.torque_cap_at_power_on))
+        image.set(roles.present_voltage, self._voltage)
         image.set("present_temperature", self._temperature_register())
         image.set("present_position", _STATIC_POSITION)
         self.refresh_present()
@@ -290,7 +320,8 @@ class Firmware:
         self.send_drive()
 
     def factory_reset(self) -> None:
-        """Restore every EEPROM value (ID 1 and baud value 34 included), then power on."""
+        """Restore every EEPROM value (ID 1 and the factory baud rate included), then power
+        on."""
         self.image.load_eeprom_defaults()
         self.ram_overrides = {}
         self.power_cycle()
@@ -298,21 +329,42 @@ class Firmware:
     # -- memory and shaft --------------------------------------------------------------------
 
     def after_write(self, names: frozenset[str]) -> None:
-        """React to a client's write of the registers ``names``: a non-zero Torque Limit clears
-        the overload latch (and re-arms it); a drive register sends a new drive command."""
-        if "torque_limit" in names and self.image.get("torque_limit"):
+        """React to a client's write of the registers ``names``: on Protocol 1.0 a non-zero
+        Torque Limit clears the overload latch (and re-arms it); a drive register sends a new
+        drive command."""
+        roles = self.roles
+        torque_cap_written = roles.torque_cap in names and self.image.get(roles.torque_cap)
+        if torque_cap_written and not roles.eeprom_locked_by_torque:
             self._overload = False
             self._stall_time = 0.0
-        if not names.isdisjoint(_DRIVE_REGISTERS):
+        if not names.isdisjoint(self._drive_registers):
             self.send_drive()
 
     def apply_shutdown(self, error: int) -> None:
-        """Cut the torque (Torque Limit 0) if the error bits ``error`` meet the Shutdown mask."""
+        """Cut the torque if the error bits ``error`` meet the Shutdown mask.
+
+        Protocol 1.0: Torque Limit goes to 0 (a non-zero write re-enables). Protocol 2.0: Torque
+        Enable goes to 0 and the bits are latched in Hardware Error Status until a reboot.
+        """
         image = self.image
-        if error & image.get("shutdown") and image.get("torque_limit") != 0:
-            _log.info("servo %d shut down (error byte 0x%02X)", self._memory[self._id_at], error)
-            image.set("torque_limit", 0)
+        matched = error & image.get("shutdown")
+        if not matched:
+            return
+        if self.roles.eeprom_locked_by_torque:
+            if matched & ~self._hardware_error:
+                self._hardware_error |= matched
+                image.set("hardware_error_status", self._hardware_error)
+            if image.get("torque_enable"):
+                _log.info("servo %d shut down (hardware error 0x%02X)", self._servo_id(), matched)
+                image.set("torque_enable", 0)
+                self.send_drive()
+        elif image.get(self.roles.torque_cap) != 0:
+            _log.info("servo %d shut down (error byte 0x%02X)", self._servo_id(), error)
+            image.set(self.roles.torque_cap, 0)
             self.send_drive()
+
+    def _servo_id(self) -> int:
+        return self._memory[self._id_at]
 
     def send_drive(self) -> None:
         """Command the joint from the drive registers (unless it runs that command already)."""
@@ -323,16 +375,17 @@ class Firmware:
         sent = self._sent_drive
         if sent is not None and sent[0] == key and getattr(self._joint, "drive", None) is sent[1]:
             return  # the joint runs this very command already (a SYNC_WRITE of unchanged goals)
-        get, physics = self.image.get, self._physics
+        get, roles = self.image.get, self.roles
+        p_gain, i_gain, d_gain = roles.drive_gains(*(get(name) for name in roles.gains))
         self._joint.command(
             DriveCommand(
                 torque_enabled=get("torque_enable") == 1,
                 goal_angle=ticks_to_radians(get("goal_position"), self._ticks),
-                max_speed=moving_speed_limit(get("moving_speed"), physics),
-                max_torque=torque_limit_to_nm(get("torque_limit"), self._stall_torque),
-                p_gain=get("p_gain"),
-                i_gain=get("i_gain"),
-                d_gain=get("d_gain"),
+                max_speed=roles.speed_cap_rad_s(get(roles.speed_cap), self._physics),
+                max_torque=roles.torque_cap_nm(get(roles.torque_cap), self._stall_torque),
+                p_gain=p_gain,
+                i_gain=i_gain,
+                d_gain=d_gain,
             )
         )
         self._sent_drive = (key, getattr(self._joint, "drive", None))
@@ -343,25 +396,16 @@ class Firmware:
         memory = self._memory
         tick_at, position_at, speed_at, load_at, moving_at = self._present_at
         tick = int(self.now * 1000) & 0x7FFF
-        memory[tick_at] = tick & 0xFF
-        memory[tick_at + 1] = tick >> 8
+        memory[tick_at[0]] = tick & 0xFF
+        memory[tick_at[0] + 1] = tick >> 8
         if self._joint is None:
             return
         state = self._joint.state()
+        roles = self.roles
         position = radians_to_ticks(state.angle, self._ticks) % self._ticks
-        speed_value = encode_signed_magnitude(
-            abs(state.velocity) / self._rad_s_per_speed_unit, state.velocity < 0
-        )
-        load_value = encode_signed_magnitude(
-            abs(state.torque) / self._stall_torque * LOAD_UNITS_AT_STALL, state.torque < 0
-        )
-        # all 2-byte unsigned (checked at construction) and in range (< 0x800, < 4096 ticks)
-        memory[position_at] = position & 0xFF
-        memory[position_at + 1] = position >> 8
-        memory[speed_at] = speed_value & 0xFF
-        memory[speed_at + 1] = speed_value >> 8
-        memory[load_at] = load_value & 0xFF
-        memory[load_at + 1] = load_value >> 8
+        self._store(position_at, position)
+        self._store(speed_at, roles.encode_speed(state.velocity / self._rad_s_per_speed_unit))
+        self._store(load_at, roles.encode_load(state.torque / self._stall_torque))
         memory[moving_at] = 1 if state.moving else 0
 
     def _temperature_register(self) -> int:

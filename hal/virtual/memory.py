@@ -12,12 +12,17 @@ to no register (a gap such as 52..67, 68..72 on the MX-28, or past the table's e
 register and may span reserved bytes (such as 45 between Registered and Moving), which read as 0.
 
 Writes (:meth:`MemoryImage.check_write`) are refused, and change nothing, when there is no data,
-or the data covers a byte that belongs to no register, starts or ends inside a register, covers a
-read-only register, gives a register a value outside its ``valid_range`` (signed registers decoded
-as two's complement), covers an EEPROM register while Lock = 1, or writes Lock = 0 while it is 1
-(:attr:`WriteCheck.REFUSED`). A Goal Position outside [CW, CCW Angle Limit] in joint mode (not
-wheel mode 0/0, not multi-turn 4095/4095), using the limits written in the same data if any, is
-:attr:`WriteCheck.ANGLE_LIMIT`. Writes are atomic: all or nothing.
+or the data covers a byte that belongs to no register or starts or ends inside a register
+(:attr:`WriteCheck.NO_REGISTER`), covers a read-only register (:attr:`WriteCheck.READ_ONLY`),
+gives a register a value outside its ``valid_range``, signed registers decoded as two's
+complement (:attr:`WriteCheck.OUT_OF_RANGE`), or covers an EEPROM register while the EEPROM is
+locked (:attr:`WriteCheck.LOCKED`): on Protocol 1.0 while Lock = 1 (and Lock = 0 cannot be
+written then), on Protocol 2.0 while Torque Enable = 1 (a write that turns the torque off in the
+same data still finds it on). A Goal Position outside the goal limits
+(:class:`~hal.register_roles.RegisterRoles`: CW / CCW Angle Limit in joint mode, not wheel mode
+0/0 nor multi-turn 4095/4095, on 1.0; Min / Max Position Limit in Operating Mode 3 on 2.0), using
+the limits written in the same data if any, is :attr:`WriteCheck.ANGLE_LIMIT`. Checks run in
+that order, the first failing one gives the verdict. Writes are atomic: all or nothing.
 
 A REG_WRITE's data waits in :attr:`MemoryImage.registered` until ACTION; like RAM, it is lost at
 power-on (:meth:`MemoryImage.load_ram_defaults`).
@@ -28,6 +33,7 @@ from __future__ import annotations
 import enum
 
 from hal.control_table import ControlTable, Register
+from hal.register_roles import POSITION_MODE, roles_for
 
 __all__ = ["MemoryImage", "WriteCheck"]
 
@@ -38,11 +44,16 @@ class WriteCheck(enum.IntEnum):
     """The verdict on a write: ``OK`` (0) or why the firmware refuses it."""
 
     OK = 0
-    REFUSED = 1
-    """No data, a byte of no register or half a register, a read-only register, a value outside
-    its valid range, or an EEPROM register (or Lock = 0) while locked."""
-    ANGLE_LIMIT = 2
-    """Goal Position outside the CW/CCW Angle Limits in joint mode."""
+    NO_REGISTER = 1
+    """No data, a byte of no register, or half a register."""
+    READ_ONLY = 2
+    """A read-only register."""
+    OUT_OF_RANGE = 3
+    """A value outside its register's valid range."""
+    LOCKED = 4
+    """An EEPROM register (or Lock = 0) while the EEPROM is locked."""
+    ANGLE_LIMIT = 5
+    """Goal Position outside the goal limits (CW/CCW Angle Limit, Min/Max Position Limit)."""
 
 
 class MemoryImage:
@@ -57,6 +68,9 @@ class MemoryImage:
         self.size = table.size
         self.data = bytearray(table.size)
         """The bytes, address 0 first."""
+        self._roles = roles_for(table)
+        self._torque_enable_at = table["torque_enable"].address
+        self._lock_at = table["lock"].address if "lock" in table else None
         self.registered: tuple[int, bytes] | None = None
         """A REG_WRITE waiting for ACTION: (address, data), already checked."""
         # name -> (address, end, signed): the hot path decodes registers without table look-ups
@@ -125,25 +139,39 @@ class MemoryImage:
         """Whether the firmware takes a write of ``data`` at ``address`` (nothing is changed)."""
         registers = self.registers_in(address, len(data)) if data else None
         if registers is None:
-            return WriteCheck.REFUSED
-        locked = self.get("lock") == 1
+            return WriteCheck.NO_REGISTER
         values: dict[str, int] = {}
         for register in registers:
             raw = data[register.address - address : register.end - address]
-            value = int.from_bytes(raw, "little", signed=register.signed)
-            values[register.name] = value
+            values[register.name] = int.from_bytes(raw, "little", signed=register.signed)
+        if not all(register.writable for register in registers):
+            return WriteCheck.READ_ONLY
+        for register in registers:
             low, high = register.valid_range or (1, 0)
-            if not register.writable or not low <= value <= high:
-                return WriteCheck.REFUSED
-            if locked and (register.area == "eeprom" or (register.name == "lock" and value == 0)):
-                return WriteCheck.REFUSED
-        if "goal_position" in values:
-            cw = values.get("cw_angle_limit", self.get("cw_angle_limit"))
-            ccw = values.get("ccw_angle_limit", self.get("ccw_angle_limit"))
-            joint_mode = (cw, ccw) not in _FREE_RUNNING
-            if joint_mode and not cw <= values["goal_position"] <= ccw:
-                return WriteCheck.ANGLE_LIMIT
+            if not low <= values[register.name] <= high:
+                return WriteCheck.OUT_OF_RANGE
+        if self._eeprom_locked(values) and any(r.area == "eeprom" for r in registers):
+            return WriteCheck.LOCKED
+        if self._lock_at is not None and values.get("lock") == 0 and self.get("lock") == 1:
+            return WriteCheck.LOCKED
+        if "goal_position" in values and not self._goal_allowed(values):
+            return WriteCheck.ANGLE_LIMIT
         return WriteCheck.OK
+
+    def _eeprom_locked(self, values: dict[str, int]) -> bool:
+        if self._roles.eeprom_locked_by_torque:
+            return self.data[self._torque_enable_at] == 1
+        return self.get("lock") == 1
+
+    def _goal_allowed(self, values: dict[str, int]) -> bool:
+        roles = self._roles
+        low = values.get(roles.goal_low, self.get(roles.goal_low))
+        high = values.get(roles.goal_high, self.get(roles.goal_high))
+        if roles.has_operating_mode:
+            limited = values.get("operating_mode", self.get("operating_mode")) == POSITION_MODE
+        else:
+            limited = (low, high) not in _FREE_RUNNING
+        return not limited or low <= values["goal_position"] <= high
 
     def write(self, address: int, data: bytes) -> frozenset[str]:
         """Store ``data`` at ``address`` (checked by :meth:`check_write` first); the names of the

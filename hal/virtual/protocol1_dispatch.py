@@ -54,17 +54,28 @@ from hal.protocol1 import (
 from hal.virtual.firmware import Firmware
 from hal.virtual.memory import WriteCheck
 
-__all__ = ["Protocol1Dispatch"]
+__all__ = ["Protocol1Dispatch", "reply_order"]
 
 _log = logging.getLogger(__name__)
 
 # the error bits of each WriteCheck verdict, by value
 _WRITE_ERROR_BITS = {
     WriteCheck.OK: 0,
-    WriteCheck.REFUSED: RangeError.bit,
+    WriteCheck.NO_REGISTER: RangeError.bit,
+    WriteCheck.READ_ONLY: RangeError.bit,
+    WriteCheck.OUT_OF_RANGE: RangeError.bit,
+    WriteCheck.LOCKED: RangeError.bit,
     WriteCheck.ANGLE_LIMIT: AngleLimitError.bit,
 }
 _INSTRUCTION_ERROR = (InstructionError.bit, b"")
+
+
+def reply_order(packet: InstructionPacket) -> tuple[list[int] | None, bool] | None:
+    """For a broadcast packet that servos answer (BULK_READ): the IDs in answer order and True
+    (the chain stops at the first listed servo that does not answer). None for any other."""
+    if packet.instruction != BULK_READ:
+        return None
+    return [entry.servo_id for entry in bulk_read_entries(packet.params) or ()], True
 
 
 class Protocol1Dispatch:
@@ -150,7 +161,7 @@ class Protocol1Dispatch:
             self._image.set("registered", 0)
             return self._write(*registered), b""
         if code == FACTORY_RESET:
-            if self._image.get("lock"):
+            if self._image.get("lock"):  # 1.0 tables have Lock
                 return RangeError.bit, b""
             self._firmware.factory_reset()
             return 0, b""

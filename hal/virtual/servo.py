@@ -1,4 +1,4 @@
-"""A virtual Dynamixel MX servo (Protocol 1.0): memory image, firmware and instruction dispatch.
+"""A virtual Dynamixel servo (Protocol 1.0 or 2.0): memory image, firmware, instruction dispatch.
 
 A :class:`VirtualServo` is three parts, each in its own module with the rules it follows:
 
@@ -7,11 +7,12 @@ A :class:`VirtualServo` is three parts, each in its own module with the rules it
   Lock, EEPROM and RAM);
 - :mod:`hal.virtual.firmware`: the dynamics, the same for every protocol: the drive command to
   the joint, Present values from the shaft, conditions, overload, heat, the Shutdown mask, power;
-- :mod:`hal.virtual.protocol1_dispatch`: what each Protocol 1.0 instruction does and answers
-  (Status Return Level, broadcast, error bits).
+- :mod:`hal.virtual.protocol1_dispatch` or :mod:`hal.virtual.protocol2_dispatch`, chosen by the
+  control table's protocol: what each instruction does and answers (Status Return Level,
+  broadcast, error bits or error field).
 
-The memory image and the firmware know nothing of packets: another protocol's dispatch would sit
-beside :class:`~hal.virtual.protocol1_dispatch.Protocol1Dispatch` on the same two parts.
+The memory image and the firmware know nothing of packets; the firmware finds the registers it
+drives and reports through :mod:`hal.register_roles`, so both dispatches sit on the same parts.
 
 Its shaft is a :class:`~hal.virtual.joint_model.JointModel`; without one the shaft stays at tick
 2048. A :class:`~hal.virtual.bus.VirtualBus` delivers the packets (:meth:`VirtualServo.handle`),
@@ -29,6 +30,7 @@ from hal.virtual.firmware import DEFAULT_OVERLOAD_TIME_S, OVERLOAD_TORQUE_FRACTI
 from hal.virtual.joint_model import JointModel
 from hal.virtual.memory import MemoryImage
 from hal.virtual.protocol1_dispatch import Protocol1Dispatch
+from hal.virtual.protocol2_dispatch import Protocol2Dispatch
 from hal.virtual.thermal import ThermalModel
 
 __all__ = [
@@ -41,13 +43,15 @@ __all__ = [
 class VirtualServo:
     """One virtual MX servo on a virtual bus.
 
-    ``model`` names a packaged control table ("MX-64", "MX-28"); ``servo_id`` and ``baudrate``
-    (bps, mapped to the nearest Baud Rate register value) override the factory EEPROM values,
+    ``model`` names a packaged control table ("MX-64", "XM430-W350", ...); ``servo_id`` and
+    ``baudrate`` (bps, mapped to the nearest Baud Rate register value) override the factory EEPROM
+    values,
     and ``overrides`` sets any register by name (EEPROM ones persist across power cycles, RAM ones
     are applied at every power-on). ``thermal`` is the motor's heat model (its ambient is also the
     power-on temperature); ``overload_time`` the seconds a stall lasts before Overload.
     ``physics`` is the motor behind the registers (default: the model's own): its stall torque
-    scales Torque Limit and Present Load, its no-load speed caps Moving Speed.
+    scales the torque cap and Present Load, its no-load speed caps the speed cap (Moving Speed,
+    Profile Velocity).
     """
 
     def __init__(
@@ -66,7 +70,7 @@ class VirtualServo:
         image = MemoryImage(self.table)
         settings: dict[str, int] = {"id": servo_id}
         if baudrate is not None:
-            settings["baud_rate"] = register_from_baudrate(baudrate)
+            settings["baud_rate"] = register_from_baudrate(baudrate, self.table.protocol)
         settings.update(overrides or {})
         for name, value in settings.items():
             image.check_fits(name, value)
@@ -85,13 +89,25 @@ class VirtualServo:
             ram_overrides={n: v for n, v in settings.items() if self.table[n].area == "ram"},
             physics=self.physics,
         )
-        self._dispatch = Protocol1Dispatch(self._firmware)
+        dispatch = Protocol2Dispatch if self.table.protocol == 2.0 else Protocol1Dispatch
+        self._dispatch: Protocol1Dispatch | Protocol2Dispatch = dispatch(self._firmware)
 
     # -- properties the bus uses -------------------------------------------------------------
 
     @property
     def model(self) -> str:
         return self.table.model
+
+    @property
+    def protocol(self) -> float:
+        """The protocol the servo speaks (its control table's: 1.0 or 2.0)."""
+        return self.table.protocol
+
+    @property
+    def hardware_error(self) -> int:
+        """Hardware Error Status (Protocol 2.0; 0 on 1.0): the conditions latched by a
+        shutdown."""
+        return self._firmware.hardware_error
 
     @property
     def servo_id(self) -> int:
@@ -101,7 +117,7 @@ class VirtualServo:
     @property
     def baudrate(self) -> int:
         """The bits per second the servo listens and answers at (from the Baud Rate register)."""
-        return baudrate_from_register(self._image.get("baud_rate"))
+        return baudrate_from_register(self._image.get("baud_rate"), self.table.protocol)
 
     @property
     def return_delay(self) -> float:
@@ -182,7 +198,8 @@ class VirtualServo:
         self._firmware.power_cycle()
 
     def factory_reset(self) -> None:
-        """Restore every EEPROM value (ID 1 and baud value 34 included), then power on."""
+        """Restore every EEPROM value (ID 1 and the factory baud rate included), then power
+        on."""
         self._firmware.factory_reset()
 
     def handle(self, packet: ParsedPacket | InstructionPacket, now: float) -> bytes | None:

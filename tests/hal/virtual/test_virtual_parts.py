@@ -41,12 +41,12 @@ def test_reads_the_memory_takes_and_refuses() -> None:
     ("address", "data", "verdict"),
     [
         (GOAL, (2000).to_bytes(2, "little"), WriteCheck.OK),
-        (GOAL, b"", WriteCheck.REFUSED),  # no data
-        (GOAL + 1, b"\x01", WriteCheck.REFUSED),  # half a register
-        (GOAL, b"\x01", WriteCheck.REFUSED),  # the other half missing
-        (52, b"\x01", WriteCheck.REFUSED),  # no register
-        (MX28["present_position"].address, b"\x00\x00", WriteCheck.REFUSED),  # read-only
-        (GOAL, (4096).to_bytes(2, "little"), WriteCheck.REFUSED),  # outside 0..4095
+        (GOAL, b"", WriteCheck.NO_REGISTER),  # no data
+        (GOAL + 1, b"\x01", WriteCheck.NO_REGISTER),  # half a register
+        (GOAL, b"\x01", WriteCheck.NO_REGISTER),  # the other half missing
+        (52, b"\x01", WriteCheck.NO_REGISTER),  # no register
+        (MX28["present_position"].address, b"\x00\x00", WriteCheck.READ_ONLY),  # read-only
+        (GOAL, (4096).to_bytes(2, "little"), WriteCheck.OUT_OF_RANGE),  # outside 0..4095
     ],
 )
 def test_write_verdicts(address: int, data: bytes, verdict: WriteCheck) -> None:
@@ -73,8 +73,8 @@ def test_angle_limits_hold_in_joint_mode_only() -> None:
 def test_lock_freezes_eeprom_and_itself() -> None:
     image = powered_image()
     image.write(LOCK, b"\x01")
-    assert image.check_write(MX28["id"].address, b"\x05") is WriteCheck.REFUSED
-    assert image.check_write(LOCK, b"\x00") is WriteCheck.REFUSED
+    assert image.check_write(MX28["id"].address, b"\x05") is WriteCheck.LOCKED
+    assert image.check_write(LOCK, b"\x00") is WriteCheck.LOCKED
     assert image.check_write(GOAL, (100).to_bytes(2, "little")) is WriteCheck.OK  # RAM
 
 
