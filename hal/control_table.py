@@ -1,7 +1,7 @@
 """Dynamixel control tables, loaded from the YAML files in ``firmware_config/control_tables``.
 
-A :class:`ControlTable` is the model's register map (Protocol 1.0): name, address, size in bytes,
-access, EEPROM or RAM, power-on value, valid write range and unit of every register, plus the
+A :class:`ControlTable` is the model's register map (Protocol 1.0 or 2.0): name, address, size in
+bytes, access, EEPROM or RAM, power-on value, valid write range and unit of every register, plus the
 servo's physical figures (stall torque, no-load speed). Both the client drivers and the virtual
 servos read the same table, so an address lives in exactly one place.
 """
@@ -196,9 +196,12 @@ def control_table(model: str) -> ControlTable:
         ) from None
 
 
-def control_table_for_model_number(model_number: int) -> ControlTable | None:
-    """The packaged control table whose Model Number is ``model_number``, if any."""
+def control_table_for_model_number(
+    model_number: int, protocol: float | None = None
+) -> ControlTable | None:
+    """The packaged control table whose Model Number is ``model_number`` (and whose protocol is
+    ``protocol``, if given), if any."""
     for table in _packaged_tables().values():
-        if table.model_number == model_number:
+        if table.model_number == model_number and protocol in (None, table.protocol):
             return table
     return None

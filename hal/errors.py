@@ -9,12 +9,17 @@ HAL, which adds its own advice (``nicu_arm.errors`` is the application's side).
 from __future__ import annotations
 
 __all__ = [
+    "AccessError",
     "AngleLimitError",
     "BusError",
     "BusTimeoutError",
     "ChecksumError",
     "ConfigError",
+    "DataLengthError",
+    "DataLimitError",
+    "DataRangeError",
     "HalError",
+    "HardwareAlertError",
     "InputVoltageError",
     "InstructionError",
     "NotConnectedError",
@@ -23,10 +28,13 @@ __all__ = [
     "ProtocolError",
     "RangeError",
     "RegisterAccessError",
+    "ResultFailError",
     "ServoChecksumError",
     "ServoError",
     "StatusReturnLevelError",
     "WrongModelError",
+    "describe_error_bits",
+    "describe_hardware_error",
     "servo_error_from_bits",
 ]
 
@@ -85,20 +93,33 @@ class WrongModelError(HalError, ValueError):
 class ServoError(BusError):
     """The servo answered with one or more error bits set in its status packet.
 
-    ``servo_id`` is the servo's ID and ``bits`` the raw error byte (Protocol 1.0).
+    ``servo_id`` is the servo's ID and ``bits`` the raw error byte (Protocol 1.0) or error field
+    (Protocol 2.0). ``names`` says what the byte means (default: the 1.0 bits' names), ``advice``
+    replaces the class's advice.
     """
 
     bit: int = 0xFF
     meaning = "servo error"
     advice = "check the servo and its configuration"
 
-    def __init__(self, servo_id: int, bits: int, context: str = "") -> None:
+    def __init__(
+        self,
+        servo_id: int,
+        bits: int,
+        context: str = "",
+        *,
+        names: list[str] | None = None,
+        advice: str | None = None,
+    ) -> None:
         self.servo_id = servo_id
         self.bits = bits
-        names = ", ".join(describe_error_bits(bits)) or "no error bit"
+        self.names = describe_error_bits(bits) if names is None else names
+        if advice is not None:
+            self.advice = advice
+        described = ", ".join(self.names) or "no error bit"
         where = f" during {context}" if context else ""
         super().__init__(
-            f"servo {servo_id} reported {names} (error byte 0x{bits:02X}){where}: {self.advice}"
+            f"servo {servo_id} reported {described} (error byte 0x{bits:02X}){where}: {self.advice}"
         )
 
 
@@ -156,6 +177,65 @@ class InstructionError(ServoError):
     bit = 0x40
     meaning = "instruction error"
     advice = "the servo did not understand the instruction (ACTION without REG_WRITE?)"
+
+
+class ResultFailError(ServoError):
+    """Protocol 2.0 code 1: the servo could not carry out the instruction (here: Torque Enable
+    while a hardware error is latched)."""
+
+    meaning = "result fail"
+    advice = "the servo could not do it; if it reports a hardware alert, reboot it first"
+
+
+class DataRangeError(ServoError):
+    """Protocol 2.0 code 4: a value outside the register's range, or an address outside the
+    control table."""
+
+    meaning = "data range error"
+    advice = "the instruction used an address or value outside the control table's valid range"
+
+
+class DataLengthError(ServoError):
+    """Protocol 2.0 code 5: the data does not cover whole registers."""
+
+    meaning = "data length error"
+    advice = "write whole registers (check the data length for the address)"
+
+
+class DataLimitError(ServoError):
+    """Protocol 2.0 code 6: Goal Position outside Min / Max Position Limit; not taken."""
+
+    meaning = "data limit error"
+    advice = "the goal lies outside the servo's Min/Max Position Limit; command a goal inside them"
+
+
+class AccessError(ServoError):
+    """Protocol 2.0 code 7: a read-only register written, or EEPROM written with torque on."""
+
+    meaning = "access error"
+    advice = "EEPROM is written only with torque off, and read-only registers not at all"
+
+
+class HardwareAlertError(ServoError):
+    """Protocol 2.0 bit 7 with a Hardware Error Status cause other than voltage, heat, load
+    (encoder, electrical shock)."""
+
+    meaning = "hardware alert"
+    advice = "torque is off; check the servo, then reboot it"
+
+
+_HARDWARE_ERROR_NAMES = {
+    0x01: "input voltage error",
+    0x04: "overheating error",
+    0x08: "motor encoder error",
+    0x10: "electrical shock error",
+    0x20: "overload error",
+}
+
+
+def describe_hardware_error(status: int) -> list[str]:
+    """Names of the bits set in Protocol 2.0's Hardware Error Status."""
+    return [name for bit, name in _HARDWARE_ERROR_NAMES.items() if status & bit]
 
 
 # Most serious first: the first matching class names the exception that is raised.

@@ -1,15 +1,21 @@
-"""MX-64 and MX-28 drivers (Protocol 1.0): registers by name, SI units, error bits as exceptions.
+"""Servo drivers (MX on Protocol 1.0; MX(2.0) and X series on 2.0): registers by name, SI units,
+error bits as exceptions.
 
-Units, on the servo's **output shaft** (the conversions live in :mod:`hal.units`):
+One driver class serves both memory layouts: what differs (Moving Speed or Profile Velocity,
+Present Load or Present Current, sign-magnitude or two's complement) comes from the table's
+:class:`~hal.register_roles.RegisterRoles`. A subclass per model fixes the control table.
+
+Units, on the servo's **output shaft** (the conversions live in :mod:`hal.units` and
+:mod:`hal.register_roles`):
 
 - Angle: ``radians = ticks * 2*pi / ticks_per_revolution`` (the control table's; 4096 on the MX).
   Tick 0 is shaft angle 0, and the angle grows counter-clockwise with the tick count. Joint angles
   (URDF zero, direction, mounting offset) are the calibration layer's business, not the driver's.
-- Speed: the table's ``speed_unit_rpm`` (0.114 rpm) per register unit; rad/s outside. Present
-  Speed and Present Load carry a 10-bit magnitude and bit 10 = clockwise: they become signed
-  values, counter-clockwise positive.
-- Load: 0.1 % of the maximum torque per unit; percent outside (signed like the speed).
-- Voltage 0.1 V per unit (volts outside), temperature in °C, MX-64 Current
+- Speed: the table's ``speed_unit_rpm`` (0.114 rpm on 1.0, 0.229 on 2.0) per register unit;
+  rad/s outside, counter-clockwise positive (1.0's sign-magnitude values decoded).
+- Load: percent of the stall torque, signed like the speed (1.0 and load-reporting 2.0 models:
+  0.1 % per unit; current-reporting models: see :mod:`hal.register_roles`).
+- Voltage 0.1 V per unit (volts outside), temperature in °C, MX-64 (1.0) Current
   ``4.5 mA * (value - 2048)`` (amperes outside).
 
 A driver does one thing per call and raises the bus's typed errors (:mod:`hal.errors`).
@@ -26,14 +32,12 @@ from hal.errors import (
     BusTimeoutError,
     WrongModelError,
     describe_error_bits,
-    servo_error_from_bits,
 )
+from hal.register_roles import POSITION_MODE, RegisterRoles, roles_for
 from hal.registers import decode_registers
 from hal.units import (
     MOVING_SPEED_MAX,
     amperes_from_register,
-    decode_signed_magnitude,
-    load_percent_from_register,
     rad_s_to_register,
     radians_to_ticks,
     register_to_rad_s,
@@ -43,21 +47,17 @@ from hal.units import (
 
 __all__ = [
     "MX28",
+    "MX28_2",
     "MX64",
-    "MXServo",
+    "MX64_2",
+    "XL330M288",
+    "XL430W250",
+    "XM430W350",
+    "DynamixelServo",
     "ServoStatus",
     "driver_for",
+    "known_drivers",
 ]
-
-# Registers read by status() in one READ: a gap-free block (addresses 34..43).
-_STATUS_REGISTERS = (
-    "torque_limit",
-    "present_position",
-    "present_speed",
-    "present_load",
-    "present_voltage",
-    "present_temperature",
-)
 
 
 @dataclass(frozen=True)
@@ -66,8 +66,9 @@ class ServoStatus:
 
     ``position_ticks`` (0..4095) and ``position_rad`` (shaft radians), ``speed_rad_s`` and
     ``load_percent`` signed counter-clockwise positive, ``voltage_v`` in volts, ``temperature_c``
-    in °C, ``torque_limit`` in register units (0: the Shutdown mask cut the torque). ``error_bits``
-    is the error byte of the status packet that carried these values.
+    in °C, ``torque_limit`` the torque cap in register units (Torque Limit or Goal PWM; 0 on 1.0:
+    the Shutdown mask cut the torque). ``error_bits`` is the error byte of the status packets
+    that carried these values, ``error_names`` what it means.
     """
 
     servo_id: int
@@ -81,15 +82,16 @@ class ServoStatus:
     torque_enabled: bool
     torque_limit: int
     error_bits: int
+    error_names: tuple[str, ...] = ()
 
     @property
     def errors(self) -> list[str]:
-        """Names of the error bits set, e.g. ``["overload error"]``."""
-        return describe_error_bits(self.error_bits)
+        """What the error byte means, e.g. ``["overload error"]``."""
+        return list(self.error_names)
 
 
-class MXServo:
-    """A Dynamixel MX servo on a :class:`~hal.bus.Bus` (subclasses fix the model).
+class DynamixelServo:
+    """A Dynamixel servo on a :class:`~hal.bus.Bus` (subclasses fix the model).
 
     Call :meth:`connect` before anything else to check that the servo at ``servo_id`` is the
     expected model. ``close`` turns its torque off.
@@ -101,6 +103,7 @@ class MXServo:
         self.bus = bus
         self.servo_id = servo_id
         self.table: ControlTable = control_table(self.model)
+        self.roles: RegisterRoles = roles_for(self.table)
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(servo_id={self.servo_id}, port={self.bus.port_name!r})"
@@ -131,6 +134,16 @@ class MXServo:
                 f"(model number {self.table.model_number}) at this ID"
             )
         self.bus.expect_status_return_level(self.servo_id, self.read("status_return_level"))
+
+    def operating_mode(self) -> int:
+        """Operating Mode (Protocol 2.0; 3 = position); a 1.0 servo in joint mode counts as 3."""
+        if not self.roles.has_operating_mode:
+            return POSITION_MODE
+        return self.read("operating_mode")
+
+    def reboot(self) -> None:
+        """REBOOT (Protocol 2.0): RAM to power-on values, a latched hardware error cleared."""
+        self.bus.reboot(self.servo_id)
 
     def close(self) -> None:
         """Turn the torque off (the shaft goes limp). The bus stays open."""
@@ -181,34 +194,38 @@ class MXServo:
         self.set_goal_ticks(radians_to_ticks(radians, self.ticks_per_revolution))
 
     def speed(self) -> float:
-        """Present Speed in rad/s, counter-clockwise positive."""
-        raw = self.read("present_speed")
-        return register_to_rad_s(decode_signed_magnitude(raw), self.speed_unit_rpm)
+        """Present Speed (Velocity) in rad/s, counter-clockwise positive."""
+        raw = self.read(self.roles.present_speed)
+        return register_to_rad_s(self.roles.decode_speed(raw), self.speed_unit_rpm)
 
     def set_moving_speed(self, rad_s: float | None) -> None:
-        """Moving Speed in rad/s (joint mode); None: no speed control (register 0, full speed).
+        """The speed cap (Moving Speed, Profile Velocity) in rad/s; None: no cap (register 0).
 
         A positive speed below half a register unit is sent as 1 unit, not as 0 (which would mean
-        full speed). Raises ``ValueError`` for a negative speed or one above 1023 units.
+        full speed). Raises ``ValueError`` for a negative speed or one above the register's top
+        (1023 units of Moving Speed in joint mode, Profile Velocity's range).
         """
+        name = self.roles.speed_cap
         if rad_s is None:
-            self.write("moving_speed", 0)
+            self.write(name, 0)
             return
         if rad_s <= 0:
             raise ValueError(f"moving speed must be positive (or None for full speed), got {rad_s}")
         units = max(1, rad_s_to_register(rad_s, self.speed_unit_rpm))
-        if units > MOVING_SPEED_MAX:
-            top = register_to_rad_s(MOVING_SPEED_MAX, self.speed_unit_rpm)
+        valid = self.table[name].valid_range
+        most = MOVING_SPEED_MAX if self.roles.sign_magnitude or valid is None else valid[1]
+        if units > most:
+            top = register_to_rad_s(most, self.speed_unit_rpm)
             raise ValueError(f"moving speed {rad_s:.3f} rad/s is above the maximum {top:.3f} rad/s")
-        self.write("moving_speed", units)
+        self.write(name, units)
 
     def load_percent(self) -> float:
-        """Present Load in percent of the maximum torque, counter-clockwise positive."""
-        return load_percent_from_register(self.read("present_load"))
+        """Present Load in percent of the stall torque, counter-clockwise positive."""
+        return self.roles.load_percent(self.read(self.roles.present_load))
 
     def voltage(self) -> float:
-        """Present Voltage in volts."""
-        return volts_from_register(self.read("present_voltage"))
+        """Present (Input) Voltage in volts."""
+        return volts_from_register(self.read(self.roles.present_voltage))
 
     def temperature(self) -> float:
         """Present Temperature in °C."""
@@ -217,40 +234,59 @@ class MXServo:
     def status(self) -> ServoStatus:
         """Position, speed, load, voltage, temperature, torque state and error bits.
 
-        Two READs: Torque Enable, then the block Torque Limit .. Present Temperature. Error bits
-        do not raise here: :attr:`ServoStatus.error_bits` is the OR of both replies' error bytes.
-        A reply with error bits but no data raises the servo's error.
+        Two READs: Torque Enable, then the block from the torque cap to Present Temperature.
+        Error bits do not raise here: :attr:`ServoStatus.error_bits` is the OR of both replies'
+        error bytes. A reply with error bits but no data raises the servo's error.
         """
+        roles = self.roles
         enable = self._read_status_block(("torque_enable",))
-        block = self._read_status_block(_STATUS_REGISTERS)
+        block = self._read_status_block(
+            (
+                roles.torque_cap,
+                "present_position",
+                roles.present_speed,
+                roles.present_load,
+                roles.present_voltage,
+                "present_temperature",
+            )
+        )
         values = {**enable[0], **block[0]}
+        error = enable[1] | block[1]
         return ServoStatus(
             servo_id=self.servo_id,
             model=self.model,
             position_ticks=values["present_position"],
             position_rad=ticks_to_radians(values["present_position"], self.ticks_per_revolution),
             speed_rad_s=register_to_rad_s(
-                decode_signed_magnitude(values["present_speed"]), self.speed_unit_rpm
+                roles.decode_speed(values[roles.present_speed]), self.speed_unit_rpm
             ),
-            load_percent=load_percent_from_register(values["present_load"]),
-            voltage_v=volts_from_register(values["present_voltage"]),
+            load_percent=roles.load_percent(values[roles.present_load]),
+            voltage_v=volts_from_register(values[roles.present_voltage]),
             temperature_c=float(values["present_temperature"]),
             torque_enabled=bool(values["torque_enable"]),
-            torque_limit=values["torque_limit"],
-            error_bits=enable[1] | block[1],
+            torque_limit=values[roles.torque_cap],
+            error_bits=error,
+            error_names=tuple(self._error_names(error)),
         )
 
+    def _error_names(self, error: int) -> list[str]:
+        if not error:
+            return []
+        if self.roles.protocol == 1.0:
+            return describe_error_bits(error)
+        return self.bus.servo_error(self.servo_id, error, "status").names
+
     def _read_status_block(self, names: tuple[str, ...]) -> tuple[dict[str, int], int]:
-        """The registers ``names`` (a gap-free block) and the reply's error byte."""
+        """The registers ``names`` (one block) and the reply's error byte."""
         start = min(self.table[n].address for n in names)
         length = max(self.table[n].end for n in names) - start
         reply = self.bus.read_status(self.servo_id, start, length)
         if len(reply.data) != length:  # error bits and no data: raise them
-            raise servo_error_from_bits(self.servo_id, reply.error, "status READ")
+            raise self.bus.servo_error(self.servo_id, reply.error, "status READ")
         return decode_registers(self.table, start, reply.data, names), reply.error
 
 
-class MX64(MXServo):
+class MX64(DynamixelServo):
     """Dynamixel MX-64 (Protocol 1.0 firmware, model number 310)."""
 
     model = "MX-64"
@@ -260,17 +296,54 @@ class MX64(MXServo):
         return amperes_from_register(self.read("current"))
 
 
-class MX28(MXServo):
+class MX28(DynamixelServo):
     """Dynamixel MX-28 (Protocol 1.0 firmware, model number 29)."""
 
     model = "MX-28"
 
 
-_DRIVERS: dict[str, type[MXServo]] = {cls.model: cls for cls in (MX64, MX28)}
+class MX64_2(DynamixelServo):  # noqa: N801 (the model's name)
+    """Dynamixel MX-64 on MX(2.0) firmware (Protocol 2.0, model number 311)."""
+
+    model = "MX-64(2.0)"
 
 
-def driver_for(model: str) -> type[MXServo]:
-    """The driver class of ``model`` ("MX-64" or "MX-28")."""
+class MX28_2(DynamixelServo):  # noqa: N801 (the model's name)
+    """Dynamixel MX-28 on MX(2.0) firmware (Protocol 2.0, model number 30)."""
+
+    model = "MX-28(2.0)"
+
+
+class XM430W350(DynamixelServo):
+    """Dynamixel XM430-W350 (Protocol 2.0, model number 1020)."""
+
+    model = "XM430-W350"
+
+
+class XL430W250(DynamixelServo):
+    """Dynamixel XL430-W250 (Protocol 2.0, model number 1060)."""
+
+    model = "XL430-W250"
+
+
+class XL330M288(DynamixelServo):
+    """Dynamixel XL330-M288 (Protocol 2.0, model number 1200)."""
+
+    model = "XL330-M288"
+
+
+_DRIVERS: dict[str, type[DynamixelServo]] = {
+    cls.model: cls for cls in (MX64, MX28, MX64_2, MX28_2, XM430W350, XL430W250, XL330M288)
+}
+
+
+def known_drivers() -> list[str]:
+    """The models with a driver class."""
+    return sorted(_DRIVERS)
+
+
+def driver_for(model: str) -> type[DynamixelServo]:
+    """The driver class of ``model`` ("MX-64", "XM430-W350", ...)."""
     try:
         return _DRIVERS[model]
     except KeyError:

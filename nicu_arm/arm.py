@@ -32,15 +32,16 @@ import numpy as np
 
 from hal.bus import Bus
 from hal.errors import BusError, HalError, OverheatingError, OverloadError
-from hal.servos import MXServo, driver_for
-from hal.units import (
-    TORQUE_FULL_SCALE,
-    load_percent_from_register,
-    moving_speed_limit,
-    volts_from_register,
-)
+from hal.register_roles import POSITION_MODE
+from hal.servos import DynamixelServo, driver_for
+from hal.units import volts_from_register
 from nicu_arm.calibration import Calibration
-from nicu_arm.errors import MoveTimeoutError, ServoPowerLossError, WatchdogError
+from nicu_arm.errors import (
+    MoveTimeoutError,
+    OperatingModeError,
+    ServoPowerLossError,
+    WatchdogError,
+)
 from nicu_arm.robot_config import RobotConfig
 from nicu_arm.safety import SafetyPolicy, ServoReading, Watchdog
 from nicu_arm.sensing import HandSensor
@@ -52,17 +53,21 @@ __all__ = [
 
 _log = logging.getLogger(__name__)
 
-# Torque Enable (24) .. Moving (46): one READ per servo gives the torque state, position, load,
-# voltage, temperature and the Moving flag.
-_STATE_REGISTERS = (
-    "torque_enable",
-    "torque_limit",
-    "present_position",
-    "present_load",
-    "present_voltage",
-    "present_temperature",
-    "moving",
-)
+
+def _state_registers(servo: DynamixelServo) -> tuple[str, ...]:
+    """One block per servo with the torque state, position, load, voltage, temperature and the
+    Moving flag (Torque Enable .. Moving on 1.0; Torque Enable .. Present Temperature on 2.0)."""
+    roles = servo.roles
+    return (
+        "torque_enable",
+        roles.torque_cap,
+        "present_position",
+        roles.present_load,
+        roles.present_voltage,
+        "present_temperature",
+        "moving",
+    )
+
 
 _SETTLE_QUANTILE = 0.8
 """Fraction of moves whose first poll after the initial wait should already find them stopped."""
@@ -97,6 +102,11 @@ class Arm:
     moves are then found stopped at the first poll; capped at a tenth of the watchdog's load trip
     time, so the watchdog still sees readings early in a move), then polls every
     ``poll_interval`` seconds until no servo reports Moving.
+
+    The arm speaks of the speed cap and the torque cap; each servo's
+    :class:`~hal.register_roles.RegisterRoles` says which registers they are (Moving Speed and
+    Torque Limit on 1.0, Profile Velocity and Goal PWM on 2.0), so the robot config's
+    ``moving_speed`` and ``torque_limit`` are in those registers' units.
     """
 
     def __init__(
@@ -126,14 +136,24 @@ class Arm:
         self.joint_names = [j.name for j in robot.joints]
         self.learned_columns = [i for i, joint in enumerate(robot.joints) if joint.learn]
         self._home = np.array([robot.home[j.name] for j in robot.joints])
-        self._servos: list[MXServo] = [driver_for(j.model)(bus, j.servo_id) for j in robot.joints]
+        self._servos: list[DynamixelServo] = [
+            driver_for(j.model)(bus, j.servo_id) for j in robot.joints
+        ]
         self._joint_calibrations = [calibration.joint(j.name) for j in robot.joints]
         self._torque_on = False
         self._speed_caps = np.array(
-            [moving_speed_limit(self._moving_speed, joint.physics) for joint in robot.joints]
+            [
+                servo.roles.speed_cap_rad_s(self._moving_speed, joint.physics)
+                for servo, joint in zip(self._servos, robot.joints, strict=True)
+            ]
         )
         self._settle_margin = 0.0  # s, learned: see _initial_wait
-        self._state_request = {s.servo_id: (s.table, _STATE_REGISTERS) for s in self._servos}
+        self._state_request = {s.servo_id: (s.table, _state_registers(s)) for s in self._servos}
+        # the torque limit (percent of the stall torque) each servo's load is a share of
+        self._torque_limit_percent = [
+            max(robot.safety.torque_limit, 1) / s.roles.torque_full_scale * 100.0
+            for s in self._servos
+        ]
         self._tables = {s.servo_id: s.table for s in self._servos}  # each servo's own model
         self._torque_states = np.zeros(len(self._servos), dtype=bool)  # at the last state read
         self.power_losses = 0
@@ -142,20 +162,34 @@ class Arm:
     # -- life cycle --------------------------------------------------------------------------
 
     def connect(self) -> None:
-        """Check every servo's model, set speed and torque limits; torque stays off."""
-        for servo in self._servos:
+        """Check every servo's model and Operating Mode, set speed and torque caps; torque stays
+        off. Raises :class:`~nicu_arm.errors.OperatingModeError` for a 2.0 servo that is not in
+        position mode (3)."""
+        for servo, name in zip(self._servos, self.joint_names, strict=True):
             servo.connect()
+            mode = servo.operating_mode()
+            if mode != POSITION_MODE:
+                raise OperatingModeError(
+                    f"servo {servo.servo_id} ({name}) is in Operating Mode {mode}; moving the "
+                    f"arm needs position mode ({POSITION_MODE})",
+                    hint=f"run `nicu-arm configure --robot {self.robot.name}` (torque off), "
+                    "which sets Operating Mode 3",
+                )
         self.apply_settings()
 
     def apply_settings(self) -> None:
-        """Write the Moving Speed and Torque Limit of every servo (RAM: lost on a power cycle;
-        a Torque Limit write also clears a servo's overload latch)."""
+        """Write the speed cap and torque cap of every servo (RAM: lost on a power cycle; on
+        1.0 a Torque Limit write also clears a servo's overload latch)."""
         tables = self._tables
         ids = list(tables)
-        self.bus.sync_write(tables, "moving_speed", dict.fromkeys(ids, self._moving_speed))
+        roles = self._servos[0].roles  # one bus, one protocol: the same names for every servo
+        self.bus.sync_write(tables, roles.speed_cap, dict.fromkeys(ids, self._moving_speed))
         self.bus.sync_write(
-            tables, "torque_limit", dict.fromkeys(ids, self.robot.safety.torque_limit)
+            tables, roles.torque_cap, dict.fromkeys(ids, self.robot.safety.torque_limit)
         )
+        if roles.protocol == 2.0:
+            acceleration = self.robot.safety.profile_acceleration
+            self.bus.sync_write(tables, "profile_acceleration", dict.fromkeys(ids, acceleration))
 
     def close(self) -> None:
         """Turn the torque off on every servo that still answers (the joints go limp)."""
@@ -214,18 +248,18 @@ class Arm:
         torque = np.empty(len(self._servos), dtype=bool)
         readings = []
         moving = False
-        torque_limit = max(self.robot.safety.torque_limit, 1) / TORQUE_FULL_SCALE * 100.0
         for index, (servo, calibration) in enumerate(
             zip(self._servos, self._joint_calibrations, strict=True)
         ):
             v = values[servo.servo_id]
+            roles = servo.roles
             joints[index] = calibration.to_radians(v["present_position"])
-            load = load_percent_from_register(v["present_load"])
+            load = roles.load_percent(v[roles.present_load])
             readings.append(
                 ServoReading(
-                    load_percent=load / torque_limit * 100.0,
+                    load_percent=load / self._torque_limit_percent[index] * 100.0,
                     temperature_c=float(v["present_temperature"]),
-                    voltage_v=volts_from_register(v["present_voltage"]),
+                    voltage_v=volts_from_register(v[roles.present_voltage]),
                 )
             )
             moving = moving or bool(v["moving"])

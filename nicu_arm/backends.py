@@ -196,7 +196,7 @@ def open_session(
     """
     if sensor == "world" and not is_sim_port(port):
         raise UsageError(f"--sensor world needs the simulator, not --port {port}")
-    with Bus.open(port, robot.bus.baudrate) as bus:
+    with Bus.open(port, robot.bus.baudrate, protocol=robot.bus.protocol) as bus:
         backend = backend_for(robot, bus)
         calibration, path = backend.calibration(bus, calibration_file)
         if calibration.backend != backend.name:

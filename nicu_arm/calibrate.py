@@ -4,7 +4,8 @@ With torque off, somebody (a person at the real arm, or the simulated person on 
 first places the arm in the zero pose (every URDF joint at 0) and then moves each joint through
 its whole range. The procedure reads the ticks over the bus throughout; it never needs a model of
 the arm. Afterwards the result is checked against the robot config, and can be written to the
-servos' EEPROM as CW/CCW Angle Limits so the firmware enforces the limits too.
+servos' EEPROM as their goal limits (CW/CCW Angle Limit on Protocol 1.0, Min/Max Position Limit
+on 2.0) so the firmware enforces the limits too.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from typing import Protocol
 
 from hal.bus import Bus
 from hal.control_table import control_table
+from hal.register_roles import roles_for
 from nicu_arm.calibration import Calibration, JointCalibration
 from nicu_arm.errors import CalibrationError
 from nicu_arm.robot_config import RobotConfig
@@ -112,8 +114,9 @@ def calibrate(robot: RobotConfig, bus: Bus, guide: CalibrationGuide, backend: st
 
 
 def write_firmware_limits(robot: RobotConfig, bus: Bus, calibration: Calibration) -> None:
-    """Write CW/CCW Angle Limits (the robot's limits in ticks, rounded outward) and Return
-    Delay Time 0 to every servo's EEPROM, with torque off, and read them back."""
+    """Write the goal limits (CW/CCW Angle Limit or Min/Max Position Limit: the robot's limits
+    in ticks, rounded outward) and Return Delay Time 0 to every servo's EEPROM, with torque off,
+    and read them back. Homing Offset (2.0) stays as it is: the calibration maps ticks."""
     _torque_off(robot, bus)
     for joint in robot.joints:
         table = control_table(joint.model)
@@ -121,12 +124,14 @@ def write_firmware_limits(robot: RobotConfig, bus: Bus, calibration: Calibration
         ends = sorted(measured.ticks_at(angle) for angle in joint.limits)
         cw = max(measured.min_tick, math.floor(ends[0]))
         ccw = min(measured.max_tick, math.ceil(ends[1]))
-        wanted = {"cw_angle_limit": cw, "ccw_angle_limit": ccw, "return_delay_time": 0}
+        roles = roles_for(table)
+        wanted = {roles.goal_low: cw, roles.goal_high: ccw, "return_delay_time": 0}
         for name, value in wanted.items():
             bus.write(joint.servo_id, table, name, value)
         read_back = bus.read_registers(joint.servo_id, table, list(wanted))
         if read_back != wanted:
             raise CalibrationError(
                 f"servo {joint.servo_id} ({joint.name}) kept {read_back} after writing {wanted}: "
-                "is its EEPROM locked (Lock = 1)? Power-cycle the servo and try again"
+                "is its EEPROM locked (Lock = 1 on Protocol 1.0)? Power-cycle the servo and try "
+                "again"
             )

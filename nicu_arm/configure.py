@@ -1,9 +1,11 @@
 """Writing a robot config's EEPROM settings to its servos, verified by read-back.
 
-EEPROM registers are written with torque off (so the arm cannot move unexpectedly) and the
-EEPROM unlocked (Lock = 1 holds until a power cycle). Values are register units. A servo at
-Status Return Level 0 (PING only) or 1 (no reply to writes) is first set to 2, so that every
-write can be verified.
+EEPROM registers are written with torque off (so the arm cannot move unexpectedly; Protocol 2.0
+servos refuse EEPROM writes with torque on anyway) and, on Protocol 1.0, the EEPROM unlocked
+(Lock = 1 holds until a power cycle). Values are register units. A servo at Status Return Level 0
+(PING only) or 1 (no reply to writes) is first set to 2, so that every write can be verified.
+On 2.0 the robot config's ``eeprom`` sets Operating Mode 3 (position), which the arm needs;
+Homing Offset is left at 0 (calibration maps the ticks).
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from hal.baud import register_from_baudrate
 from hal.bus import Bus
 from hal.control_table import control_table
 from hal.errors import StatusReturnLevelError
+from hal.register_roles import POSITION_MODE
 from nicu_arm.errors import ConfigureError
 from nicu_arm.robot_config import JointConfig, RobotConfig
 
@@ -23,6 +26,7 @@ __all__ = [
     "check_writable",
     "configure_servo",
     "eeprom_settings",
+    "motion_settings",
     "switch_baudrate",
 ]
 
@@ -30,14 +34,15 @@ __all__ = [
 def check_writable(bus: Bus, joint: JointConfig) -> None:
     """Raise :class:`ConfigureError` unless the joint's servo has torque off and EEPROM unlocked."""
     table = control_table(joint.model)
-    state = bus.read_registers(joint.servo_id, table, ["torque_enable", "lock"])
+    names = ["torque_enable", "lock"] if "lock" in table else ["torque_enable"]
+    state = bus.read_registers(joint.servo_id, table, names)
     if state["torque_enable"]:
         raise ConfigureError(
             f"servo {joint.servo_id} ({joint.name}) has torque on; EEPROM settings are written "
             "with torque off so the arm cannot move unexpectedly: turn torque off "
             "(support the arm first) and run configure again"
         )
-    if state["lock"]:
+    if state.get("lock"):
         raise ConfigureError(
             f"servo {joint.servo_id} ({joint.name}) has its EEPROM locked (Lock = 1) until it "
             "is powered off: power-cycle the servo and run configure again"
@@ -45,11 +50,25 @@ def check_writable(bus: Bus, joint: JointConfig) -> None:
 
 
 def eeprom_settings(robot: RobotConfig) -> dict[str, int]:
-    """Register name → value that ``configure`` writes to every servo of ``robot``."""
+    """Register name → value that ``configure`` writes to every servo of ``robot``: Status
+    Return Level 2, Return Delay Time, the config's ``eeprom``; on Protocol 2.0 also Operating
+    Mode 3 (position) and Homing Offset 0 (the calibration maps ticks to angles)."""
+    settings = {"status_return_level": 2, "return_delay_time": robot.bus.return_delay_time}
+    if robot.bus.protocol == 2.0:
+        settings.update(operating_mode=POSITION_MODE, homing_offset=0)
+    return {**settings, **robot.eeprom}
+
+
+def motion_settings(robot: RobotConfig, moving_speed: int) -> dict[str, int]:
+    """The RAM motion settings ``configure`` writes on Protocol 2.0 (none on 1.0): Profile
+    Velocity ``moving_speed`` (0.229 rpm) and the config's Profile Acceleration (214.577
+    rev/min²). They hold until the servo loses power; the arm writes them again when it
+    connects."""
+    if robot.bus.protocol != 2.0:
+        return {}
     return {
-        "status_return_level": 2,
-        "return_delay_time": robot.bus.return_delay_time,
-        **robot.eeprom,
+        "profile_velocity": moving_speed,
+        "profile_acceleration": robot.safety.profile_acceleration,
     }
 
 

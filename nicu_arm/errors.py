@@ -26,6 +26,7 @@ __all__ = [
     "ModelMismatchError",
     "MoveTimeoutError",
     "NicuArmError",
+    "OperatingModeError",
     "RunStateError",
     "SafetyLimitError",
     "ServoPowerLossError",
@@ -73,6 +74,10 @@ class CalibrationError(NicuArmError):
 
 class ConfigureError(NicuArmError):
     """A servo cannot be configured now (torque on, EEPROM locked, or it kept another value)."""
+
+
+class OperatingModeError(ConfigureError):
+    """A Protocol 2.0 servo is not in position mode (Operating Mode 3), which moves need."""
 
 
 class SimulatorError(NicuArmError):

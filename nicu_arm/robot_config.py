@@ -94,9 +94,11 @@ class SafetyConfig:
     """Limits the safety layer enforces on every move.
 
     ``max_step`` in radians per command and joint; ``moving_speed`` and ``torque_limit`` in
-    register units (Moving Speed 0 = no-load speed); load in percent of the torque limit,
-    temperature in °C, voltages in volts; ``load_trip_time`` is how long (s) the load may stay
-    above its limit before the watchdog stops the arm.
+    the units of the speed cap and torque cap registers (:mod:`hal.register_roles`: Moving Speed
+    and Torque Limit on Protocol 1.0, Profile Velocity and Goal PWM on 2.0; speed 0 = no cap);
+    load in percent of the torque limit, temperature in °C, voltages in volts;
+    ``load_trip_time`` is how long (s) the load may stay above its limit before the watchdog
+    stops the arm.
     """
 
     max_step: float
@@ -108,6 +110,8 @@ class SafetyConfig:
     max_temperature_c: float
     min_voltage_v: float
     max_voltage_v: float
+    profile_acceleration: int = 0
+    """Protocol 2.0 only: Profile Acceleration for moves (214.577 rev/min² units, 0 = none)."""
 
 
 @dataclass(frozen=True)
@@ -214,6 +218,7 @@ class _SafetyDocument:
     max_temperature_c: float
     min_voltage_v: float
     max_voltage_v: float
+    profile_acceleration: int = 0
 
 
 @dataclass(frozen=True)
@@ -283,6 +288,7 @@ def _safety(raw: _SafetyDocument) -> SafetyConfig:
         max_temperature_c=raw.max_temperature_c,
         min_voltage_v=raw.min_voltage_v,
         max_voltage_v=raw.max_voltage_v,
+        profile_acceleration=raw.profile_acceleration,
     )
 
 
@@ -316,6 +322,15 @@ def load_robot(name_or_path: str | Path) -> RobotConfig:
         for index, value in enumerate(values):
             if values.index(value) != index:
                 raise ConfigError(text, f"joints[{index}].{field_name}", f"duplicate {value!r}")
+    for name in document.eeprom:
+        for index, joint in enumerate(joints):
+            table = control_table(joint.model)
+            if name not in table or not table[name].writable:
+                raise ConfigError(
+                    text,
+                    f"eeprom.{name}",
+                    f"{joint.model} (joints[{index}]) has no writable register {name!r}",
+                )
     beside = path.parent / document.urdf
     urdf_path = beside if beside.is_file() else URDF_DIR / document.urdf
     if not urdf_path.is_file():

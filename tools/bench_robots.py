@@ -12,7 +12,7 @@ and the wall time; per reach, how many goals were reached or refused and the err
 Runs the installed CLI in subprocesses with ``NICU_ARM_HOME`` set to ``--home`` (calibrations and
 runs go there, not into the user's home).
 
-    python -m tools.bench_robots --robots nicu suralp planar5 --samples 10000 50000
+    python -m tools.bench_robots --robots nicu suralp planar5 omx nicu-mx2 --samples 10000 50000
 """
 
 from __future__ import annotations
@@ -147,7 +147,9 @@ def _format_reach(robot: str, mode: str, result: dict[str, Any]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--robots", nargs="+", default=["nicu", "suralp", "planar5"])
+    parser.add_argument(
+        "--robots", nargs="+", default=["nicu", "suralp", "planar5", "omx", "nicu-mx2"]
+    )
     parser.add_argument("--samples", nargs="+", type=int, default=[10000])
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--goals", type=int, default=100)

@@ -42,7 +42,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
             "--render shows it) and each joint is moved through its whole range while the "
             "ticks are read over the bus. The result (zero tick, direction, min/max ticks per "
             "joint) is checked against the robot config, saved as YAML, and written to the "
-            "servos' EEPROM as CW/CCW Angle Limits with Return Delay Time 0. On --backend sim "
+            "servos' EEPROM as their goal limits (CW/CCW Angle Limits on Protocol 1.0, Min/Max "
+            "Position Limits on 2.0) with Return Delay Time 0. On --backend sim "
             "a simulated person moves the joints and no input is needed."
         ),
     )
@@ -60,7 +61,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument(
         "--no-eeprom",
         action="store_true",
-        help="save the calibration but do not write Angle Limits to the servos",
+        help="save the calibration but do not write the goal limits to the servos",
     )
     parser.set_defaults(run=run)
 
@@ -133,7 +134,7 @@ def run(args: argparse.Namespace) -> int:
             "calibrating the real arm needs a person at a terminal to move it",
             hint="run this command interactively (or use --backend sim)",
         )
-    with Bus.open(port, robot.bus.baudrate) as bus:
+    with Bus.open(port, robot.bus.baudrate, protocol=robot.bus.protocol) as bus:
         backend = backend_for(robot, bus)
         guide: SimulatedPerson | TerminalGuide
         if isinstance(backend, SimBackend):
@@ -147,5 +148,6 @@ def run(args: argparse.Namespace) -> int:
         print(f"saved {path}")
         if not args.no_eeprom:
             write_firmware_limits(robot, bus, calibration)
-            print("wrote CW/CCW Angle Limits and Return Delay Time 0 to every servo's EEPROM")
+            limits = "CW/CCW Angle" if robot.bus.protocol == 1.0 else "Min/Max Position"
+            print(f"wrote {limits} Limits and Return Delay Time 0 to every servo's EEPROM")
     return 0

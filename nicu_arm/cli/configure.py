@@ -9,7 +9,13 @@ from hal.bus import Bus
 from nicu_arm.calibrate import write_firmware_limits
 from nicu_arm.calibration import load_calibration
 from nicu_arm.cli.options import add_port_arguments, add_robot_argument, robot_and_port
-from nicu_arm.configure import assign_id, configure_servo, eeprom_settings, switch_baudrate
+from nicu_arm.configure import (
+    assign_id,
+    configure_servo,
+    eeprom_settings,
+    motion_settings,
+    switch_baudrate,
+)
 from nicu_arm.paths import calibration_path
 from nicu_arm.sim_port import is_sim_port
 
@@ -22,10 +28,13 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="write the robot config's EEPROM settings to the servos, with read-back",
         description=(
             "For every servo of the robot config: check that torque is off and the EEPROM is "
-            "not locked, then write Return Delay Time, Max Torque, Temperature and Voltage "
-            "Limits, Alarm LED and Shutdown masks from the config (register units), read them "
-            "back, and, when a calibration exists, the CW/CCW Angle Limits. --assign-id and "
-            "--from-baud set a new servo's ID and baud rate first."
+            "not locked, then write Status Return Level 2, Return Delay Time and the config's "
+            "eeprom settings (register units: Max Torque or PWM Limit, Temperature and Voltage "
+            "Limits, Shutdown mask, ...), read them back, and, when a calibration exists, the "
+            "goal limits (CW/CCW Angle Limit on Protocol 1.0, Min/Max Position Limit on 2.0). "
+            "On Protocol 2.0 also Operating Mode 3 (position), Homing Offset 0, and Profile "
+            "Velocity and Acceleration (RAM, until power-off). --assign-id and --from-baud set a "
+            "new servo's ID and baud rate first."
         ),
     )
     add_port_arguments(parser)
@@ -45,7 +54,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument(
         "--calibration",
         type=Path,
-        help="calibration for the Angle Limits (default: the backend's calibration, if any)",
+        help="calibration for the goal limits (default: the backend's calibration, if any)",
     )
     parser.set_defaults(run=run)
 
@@ -53,26 +62,27 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 def run(args: argparse.Namespace) -> int:
     robot, port = robot_and_port(args)
     if args.from_baud:
-        with Bus.open(port, args.from_baud) as bus:
+        with Bus.open(port, args.from_baud, protocol=robot.bus.protocol) as bus:
             switch_baudrate(bus, robot)
             print(f"switched {len(robot.joints)} servos to {robot.bus.baudrate} bps")
-    with Bus.open(port, robot.bus.baudrate) as bus:
+    with Bus.open(port, robot.bus.baudrate, protocol=robot.bus.protocol) as bus:
         if args.assign_id:
             old_id = int(args.assign_id[0])
             joint = assign_id(bus, robot, old_id, args.assign_id[1])
             print(f"servo at ID {old_id} is now ID {joint.servo_id} ({joint.name})")
-        settings = eeprom_settings(robot)
+        backend = "sim" if is_sim_port(port) else "serial"
+        speed = robot.safety.moving_speed if backend == "sim" else robot.safety.serial_moving_speed
+        settings = {**eeprom_settings(robot), **motion_settings(robot, speed)}
         for joint in robot.joints:
             configure_servo(bus, joint, settings)
             print(f"{joint.name:<15} ID {joint.servo_id:>3}: {settings} verified")
-        backend = "sim" if is_sim_port(port) else "serial"
         path = args.calibration or calibration_path(robot.name, backend)
         if Path(path).is_file():
             write_firmware_limits(robot, bus, load_calibration(path))
-            print(f"wrote CW/CCW Angle Limits from {path}")
+            print(f"wrote the goal limits (Angle / Position Limits) from {path}")
         else:
             print(
-                f"no calibration at {path}: Angle Limits left as they are "
+                f"no calibration at {path}: goal limits left as they are "
                 "(run `nicu-arm calibrate`, which writes them)"
             )
     return 0

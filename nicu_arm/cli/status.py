@@ -14,7 +14,7 @@ from nicu_arm.robot_config import JointConfig
 __all__ = ["register", "run"]
 
 _HEADER = (
-    f"{'joint':<15} {'ID':>3} {'model':<6} {'ticks':>5} {'deg':>7} {'rad/s':>7} {'load %':>7} "
+    f"{'joint':<15} {'ID':>3} {'model':<10} {'ticks':>5} {'deg':>7} {'rad/s':>7} {'load %':>7} "
     f"{'V':>5} {'°C':>4} {'torque':<6} errors"
 )
 
@@ -22,7 +22,7 @@ _HEADER = (
 def _row(joint: JointConfig, status: ServoStatus) -> str:
     torque = "off" if not status.torque_enabled else ("cut" if status.torque_limit == 0 else "on")
     return (
-        f"{joint.name:<15} {joint.servo_id:>3} {joint.model:<6} {status.position_ticks:>5} "
+        f"{joint.name:<15} {joint.servo_id:>3} {joint.model:<10} {status.position_ticks:>5} "
         f"{math.degrees(status.position_rad):>7.1f} {status.speed_rad_s:>7.2f} "
         f"{status.load_percent:>7.1f} {status.voltage_v:>5.1f} {status.temperature_c:>4.0f} "
         f"{torque:<6} {', '.join(status.errors) or '-'}"
@@ -30,7 +30,7 @@ def _row(joint: JointConfig, status: ServoStatus) -> str:
 
 
 def _problem_row(joint: JointConfig, problem: str) -> str:
-    return f"{joint.name:<15} {joint.servo_id:>3} {joint.model:<6} {problem}"
+    return f"{joint.name:<15} {joint.servo_id:>3} {joint.model:<10} {problem}"
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -54,7 +54,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 def run(args: argparse.Namespace) -> int:
     robot, port = robot_and_port(args)
-    bus = Bus.open(port, args.baud or robot.bus.baudrate)
+    bus = Bus.open(port, args.baud or robot.bus.baudrate, protocol=robot.bus.protocol)
     healthy = True
     silent = 0
     print(_HEADER)

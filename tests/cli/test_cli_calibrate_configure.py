@@ -23,16 +23,20 @@ def data_home(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
     return tmp_path
 
 
+@pytest.mark.parametrize(
+    ("robot", "limits"),
+    [("nicu", "CW/CCW Angle Limits"), ("nicu-mx2", "Min/Max Position Limits"), ("omx", "Min/Max")],
+)
 def test_sim_calibration_runs_unattended_and_finds_the_offsets(
-    data_home: Path, capsys: pytest.CaptureFixture[str]
+    robot: str, limits: str, data_home: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     picture = data_home / "zero.png"
-    assert main(["calibrate", "--robot", "nicu", "--backend", "sim", "--render", str(picture)]) == 0
+    assert main(["calibrate", "--robot", robot, "--backend", "sim", "--render", str(picture)]) == 0
     out = capsys.readouterr().out
-    assert "saved" in out and "Angle Limits" in out
+    assert "saved" in out and limits in out
     assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    calibration = load_calibration(data_home / "calibration" / "nicu-sim.yaml")
-    for joint in load_robot("nicu").joints:
+    calibration = load_calibration(data_home / "calibration" / f"{robot}-sim.yaml")
+    for joint in load_robot(robot).joints:
         measured = calibration.joint(joint.name)
         assert measured.zero_tick == joint.sim_mounting_offset
         low, high = measured.range
@@ -45,37 +49,62 @@ def test_serial_calibration_needs_a_terminal(capsys: pytest.CaptureFixture[str])
     assert "needs a person at a terminal" in capsys.readouterr().err
 
 
-def test_configure_writes_and_verifies(capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["configure", "--robot", "nicu", "--port", "sim:nicu"]) == 0
+@pytest.mark.parametrize(("robot", "servos"), [("nicu", 6), ("nicu-mx2", 6), ("omx", 5)])
+def test_configure_writes_and_verifies(
+    robot: str, servos: int, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["configure", "--robot", robot, "--port", f"sim:{robot}"]) == 0
     out = capsys.readouterr().out
-    assert out.count("verified") == 6
+    assert out.count("verified") == servos
     assert "'temperature_limit': 75" in out
+    if load_robot(robot).bus.protocol == 2.0:
+        assert "'operating_mode': 3" in out and "'homing_offset': 0" in out
+        assert "'profile_velocity'" in out and "'profile_acceleration'" in out
 
 
-def prepared_bus(register: str, servo_id: int = 13) -> VirtualBus:
-    """The NICU's virtual bus with ``register`` set to 1 on one servo, through the real SDK."""
-    robot = load_robot("nicu")
+def test_configure_sets_position_mode_on_protocol_2(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    robot = load_robot("omx")
     virtual = build_kinematic_bus(robot)
-    client = Bus(open_virtual_port(virtual, robot.bus.baudrate), robot.bus.baudrate)
-    client.write(servo_id, control_table("MX-64"), register, 1)
+    client = Bus(open_virtual_port(virtual, robot.bus.baudrate), robot.bus.baudrate, protocol=2.0)
+    client.write(12, control_table("XM430-W350"), "operating_mode", 4)
+    hardware = VirtualHardware(robot, virtual, virtual.world, robot.urdf_path)
+    monkeypatch.setattr(virtual_hardware, "create_simulator", lambda spec: hardware)
+    assert main(["configure", "--robot", "omx", "--port", "sim:omx"]) == 0
+    assert virtual.servo(12).register_value("operating_mode") == 3
+
+
+def prepared_bus(robot_name: str, register: str, servo_id: int = 13) -> VirtualBus:
+    """The robot's virtual bus with ``register`` set to 1 on one servo, through the real SDK."""
+    robot = load_robot(robot_name)
+    virtual = build_kinematic_bus(robot)
+    port = open_virtual_port(virtual, robot.bus.baudrate)
+    client = Bus(port, robot.bus.baudrate, protocol=robot.bus.protocol)
+    client.write(servo_id, control_table(robot.joint("shoulder_roll").model), register, 1)
     return virtual
 
 
 @pytest.mark.parametrize(
-    ("register", "message"),
-    [("torque_enable", "has torque on"), ("lock", "EEPROM locked")],
+    ("robot_name", "register", "message"),
+    [
+        ("nicu", "torque_enable", "has torque on"),
+        ("nicu", "lock", "EEPROM locked"),
+        ("nicu-mx2", "torque_enable", "has torque on"),
+    ],
 )
 def test_configure_refuses_and_says_why(
+    robot_name: str,
     register: str,
     message: str,
     monkeypatch: pytest.MonkeyPatch,
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    virtual = prepared_bus(register)
-    robot = load_robot("nicu")
+    virtual = prepared_bus(robot_name, register)
+    robot = load_robot(robot_name)
     hardware = VirtualHardware(robot, virtual, virtual.world, robot.urdf_path)
     monkeypatch.setattr(virtual_hardware, "create_simulator", lambda spec: hardware)
-    assert main(["configure", "--robot", "nicu", "--port", "sim:nicu"]) == 1
+    assert main(["configure", "--robot", robot_name, "--port", f"sim:{robot_name}"]) == 1
     error = capsys.readouterr().err
     assert "servo 13 (shoulder_roll)" in error and message in error
     assert virtual.servo(13).register_value("temperature_limit") == 80  # factory value kept

@@ -20,18 +20,45 @@ def table_rows(text: str) -> list[list[str]]:
     return [line.split() for line in text.strip().splitlines()[1:]]
 
 
-def test_scan_finds_the_six_servos_at_1_mbps_only(capsys: pytest.CaptureFixture[str]) -> None:
+@pytest.mark.parametrize(
+    ("robot", "models", "numbers", "protocol"),
+    [
+        ("nicu", ("MX-64", "MX-28"), (310, 29), "1"),
+        ("nicu-mx2", ("MX-64(2.0)", "MX-28(2.0)"), (311, 30), "2"),
+    ],
+)
+def test_scan_finds_the_six_servos_at_1_mbps_only(
+    robot: str,
+    models: tuple[str, str],
+    numbers: tuple[int, int],
+    protocol: str,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
     code = main(
-        ["scan", "--port", "sim:nicu", "--baud", "57600", "1000000", "115200", "--ids", "0-30"]
+        ["scan", "--port", f"sim:{robot}", "--baud", "57600", "1000000", "115200", "--ids", "0-30"]
     )
     out, err = capsys.readouterr()
     assert code == 0, err
     rows = table_rows(out)
     assert [int(r[0]) for r in rows] == NICU_IDS
-    assert [r[1] for r in rows] == ["MX-64"] * 4 + ["MX-28"] * 2
-    assert [int(r[2]) for r in rows] == [310] * 4 + [29] * 2
-    assert {r[4] for r in rows} == {"1000000"}
-    assert "93/93" in err  # tqdm progress on stderr: 31 IDs x 3 baud rates
+    assert [r[1] for r in rows] == [models[0]] * 4 + [models[1]] * 2
+    assert [int(r[2]) for r in rows] == [numbers[0]] * 4 + [numbers[1]] * 2
+    assert {(r[4], r[5]) for r in rows} == {("1000000", protocol)}
+    assert "186/186" in err  # tqdm progress on stderr: 31 IDs x 3 baud rates x 2 protocols
+
+
+@pytest.mark.parametrize(("choice", "found"), [("1.0", "MX-64"), ("2.0", None), ("both", "MX-64")])
+def test_scan_protocol_option(
+    choice: str, found: str | None, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code = main(
+        ["scan", "--port", "sim:nicu", "--baud", "1000000", "--ids", "11", "--protocol", choice]
+    )
+    out, err = capsys.readouterr()
+    if found is None:
+        assert code == 1 and "Protocol 2" in err
+    else:
+        assert code == 0 and table_rows(out)[0][1] == found
 
 
 def test_scan_default_range_and_bauds(capsys: pytest.CaptureFixture[str]) -> None:
@@ -68,8 +95,9 @@ def test_parse_ids_rejects(text: str) -> None:
         parse_ids(text)
 
 
-def test_status_shows_every_servo(capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["status", "--port", "sim:nicu", "--robot", "nicu"]) == 0
+@pytest.mark.parametrize("robot", ["nicu", "nicu-mx2"])
+def test_status_shows_every_servo(robot: str, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["status", "--port", f"sim:{robot}", "--robot", robot]) == 0
     out, _ = capsys.readouterr()
     rows = table_rows(out)
     assert [r[0] for r in rows] == [

@@ -417,20 +417,6 @@ def test_factory_reset_restores_id_1_at_57600() -> None:
 # -- scan -------------------------------------------------------------------------------------
 
 
-def test_scan_finds_the_six_nicu_servos_only_at_1_mbps() -> None:
-    robot = load_robot("nicu")
-    bus = Bus(VirtualPortHandler(build_kinematic_bus(robot)), 57600)
-    probes: list[tuple[int, int]] = []
-    rates = [57600, 1_000_000, 115200, 2_000_000, 9600]
-    hits = scan(bus, range(254), rates, progress=lambda i, b: probes.append((i, b)))
-    assert len(probes) == 254 * len(rates)
-    assert [(h.servo_id, h.baudrate) for h in hits] == [(j.servo_id, BAUD) for j in robot.joints]
-    assert [h.model for h in hits] == [j.model for j in robot.joints]
-    assert {h.model_number for h in hits} == {310, 29}
-    assert all(h.firmware == 41 for h in hits)
-    assert bus.baudrate == 57600  # restored
-
-
 def test_scan_rejects_the_broadcast_id() -> None:
     port = VirtualPortHandler(VirtualBus([servo()]))
     bus = Bus(port, BAUD)

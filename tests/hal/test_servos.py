@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from hal.bus import Bus
 from hal.control_table import control_table
 from hal.errors import BusTimeoutError, OverheatingError, RegisterAccessError, WrongModelError
-from hal.servos import MX28, MX64, MXServo, driver_for
+from hal.servos import MX28, MX64, DynamixelServo, driver_for
 from hal.units import (
     decode_signed_magnitude,
     load_percent_from_register,
@@ -108,7 +108,7 @@ def test_connect_to_an_absent_servo_times_out() -> None:
 def test_driver_for_model() -> None:
     assert driver_for("MX-64") is MX64
     assert driver_for("MX-28") is MX28
-    assert issubclass(MX64, MXServo) and issubclass(MX28, MXServo)
+    assert issubclass(MX64, DynamixelServo) and issubclass(MX28, DynamixelServo)
     with pytest.raises(KeyError, match="MX-106"):
         driver_for("MX-106")
 

@@ -11,7 +11,7 @@ import pytest
 
 from hal.control_table import control_table
 from hal.errors import ConfigError
-from hal.servos import load_percent_from_register
+from hal.units import load_percent_from_register
 from nicu_arm.backends import open_session
 from nicu_arm.robot_config import load_robot
 

@@ -9,17 +9,19 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from hal.control_table import control_table
 from nicu_arm.backends import Session, open_session
-from nicu_arm.errors import CollisionError, SafetyLimitError
+from nicu_arm.errors import CollisionError, OperatingModeError, SafetyLimitError
 from nicu_arm.robot_config import RobotConfig, load_robot
 from nicu_arm.sensing import KinematicHandSensor
 
 TICK = 2 * math.pi / 4096
 
 
-@pytest.fixture
-def nicu() -> RobotConfig:
-    return load_robot("nicu")
+@pytest.fixture(params=["nicu", "nicu-mx2"])
+def nicu(request: pytest.FixtureRequest) -> RobotConfig:
+    """NICU on Protocol 1.0 and on MX(2.0) firmware (Protocol 2.0): the same arm above the bus."""
+    return load_robot(request.param)
 
 
 @pytest.fixture
@@ -27,7 +29,7 @@ def session(
     nicu: RobotConfig, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> Iterator[Session]:
     monkeypatch.setenv("NICU_ARM_HOME", str(tmp_path))
-    with open_session(nicu, "sim:nicu") as opened:
+    with open_session(nicu, f"sim:{nicu.name}") as opened:
         yield opened
 
 
@@ -38,7 +40,7 @@ def home(robot: RobotConfig) -> np.ndarray:
 def test_first_sim_session_calibrates_and_recovers_the_hidden_offsets(
     session: Session, nicu: RobotConfig, tmp_path: Path
 ) -> None:
-    assert session.calibration_file == tmp_path / "calibration" / "nicu-sim.yaml"
+    assert session.calibration_file == tmp_path / "calibration" / f"{nicu.name}-sim.yaml"
     assert session.calibration_file.is_file()
     for joint in nicu.joints:
         assert session.calibration.joint(joint.name).zero_tick == joint.sim_mounting_offset
@@ -97,8 +99,28 @@ def test_session_leaves_the_arm_limp(
     nicu: RobotConfig, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     monkeypatch.setenv("NICU_ARM_HOME", str(tmp_path))
-    with open_session(nicu, "sim:nicu") as opened:
+    with open_session(nicu, f"sim:{nicu.name}") as opened:
         opened.arm.move(home(nicu))
         servos = opened.simulator.bus.servos
         assert all(s.register_value("torque_enable") == 1 for s in servos)
     assert all(s.register_value("torque_enable") == 0 for s in servos)
+
+
+def test_a_protocol_2_servo_outside_position_mode_is_refused(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("NICU_ARM_HOME", str(tmp_path))
+    robot = load_robot("nicu-mx2")
+    with open_session(robot, "sim:nicu-mx2") as opened:
+        arm = opened.arm
+        arm.torque_off()
+        table = control_table("MX-64(2.0)")
+        arm.bus.write(12, table, "operating_mode", 4)  # extended position
+        with pytest.raises(
+            OperatingModeError, match=r"servo 12 \(shoulder_pitch\) is in Operating Mode 4"
+        ) as caught:
+            arm.connect()
+        assert (
+            caught.value.hint is not None
+            and "nicu-arm configure --robot nicu-mx2" in caught.value.hint
+        )

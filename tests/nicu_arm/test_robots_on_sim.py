@@ -46,7 +46,7 @@ def _reach_summary(
     return next(line for line in lines if line.get("summary"))
 
 
-@pytest.mark.parametrize("robot_name", ["nicu", "suralp", "planar5"])
+@pytest.mark.parametrize("robot_name", ["nicu", "suralp", "planar5", "omx", "nicu-mx2"])
 def test_short_babble_makes_progress_and_reach_works_after_it(
     robot_name: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -49,7 +49,7 @@ def test_nicu_reaches_in_front_of_the_chest(nicu_world: tuple[RobotConfig, int, 
     assert np.mean(hand[:, 0] > chest_front) > 0.75
 
 
-@pytest.mark.parametrize("name", ["nicu", "suralp"])
+@pytest.mark.parametrize("name", ["nicu", "suralp", "omx"])
 def test_arm_clears_the_body_over_the_learning_ranges(name: str) -> None:
     """No link beyond the first learn joint comes within CLEARANCE of the body on a grid.
 
@@ -97,7 +97,7 @@ def test_arm_clears_the_body_over_the_learning_ranges(name: str) -> None:
         p.disconnect(client)
 
 
-@pytest.mark.parametrize("name", ["nicu", "suralp", "planar5"])
+@pytest.mark.parametrize("name", ["nicu", "suralp", "planar5", "omx"])
 def test_urdf_limits_contain_the_config_limits(name: str) -> None:
     """Each servo joint's config range lies inside the URDF range; effort and velocity are the
     stall torque (N m) and no-load speed (rad/s, to 0.1) of the servo or the joint's actuator."""

@@ -62,8 +62,11 @@ def test_a_client_that_never_reads_does_not_wedge_the_bus(two_rates: PtyServer) 
     fresh.closePort()
 
 
-def test_scan_over_the_pty_lists_each_servo_once(capsys: pytest.CaptureFixture[str]) -> None:
-    with PtyServer(build_kinematic_bus(load_robot("nicu"))) as server:
+@pytest.mark.parametrize(("robot", "protocol"), [("nicu", "1"), ("nicu-mx2", "2")])
+def test_scan_over_the_pty_lists_each_servo_once(
+    robot: str, protocol: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    with PtyServer(build_kinematic_bus(load_robot(robot))) as server:
         code = main(
             [
                 "scan",
@@ -81,7 +84,7 @@ def test_scan_over_the_pty_lists_each_servo_once(capsys: pytest.CaptureFixture[s
     assert code == 0, out
     rows = [line.split() for line in out.splitlines()[1:]]
     assert sorted(int(row[0]) for row in rows) == [11, 12, 13, 14, 15, 16]
-    assert {row[-1] for row in rows} == {"1000000"}
+    assert {(row[-2], row[-1]) for row in rows} == {("1000000", protocol)}
 
 
 def test_configure_from_baud_over_the_pty() -> None:
