@@ -1,11 +1,14 @@
-"""Bus throughput for one NICU control cycle: SYNC_WRITE of 6 goals + BULK_READ of 6 positions.
+"""Bus throughput for one control cycle: SYNC_WRITE of the goals + a group read of the positions.
 
-Runs the cycle through hal.bus and the real dynamixel_sdk against the robot's virtual bus,
-in-process (``sim:nicu``) and, when ``hal.virtual.pty_server.PtyServer`` is available, over a
-pseudo-terminal with the SDK's own serial PortHandler. Prints cycles and transactions per second
-beside the wire-time limit: every byte of the request and reply packets at 10 bits per byte.
+Protocol 1.0 (``nicu``): SYNC_WRITE of 6 two-byte goals + BULK_READ of 6 positions. Protocol 2.0
+(``nicu-mx2``, ``omx``): SYNC_WRITE of four-byte goals + SYNC_READ of four-byte positions. Runs the
+cycle through hal.bus and the real dynamixel_sdk against the robot's virtual bus, in-process
+(``sim:ROBOT``) and over a pseudo-terminal with the SDK's own serial PortHandler. Prints cycles
+and transactions per second beside the wire-time limit (every byte of the request and reply
+packets at 10 bits per byte, Return Delay Time 0) and the in-process cycle's wall time as a
+multiple of its wire time.
 
-    python tools/bench_bus.py [--robot nicu] [--cycles 2000]
+    python tools/bench_bus.py [--robots nicu nicu-mx2 omx] [--cycles 2000]
 """
 
 from __future__ import annotations
@@ -24,12 +27,17 @@ TRANSACTIONS_PER_CYCLE = 2  # one SYNC_WRITE, one BULK_READ
 BITS_PER_BYTE = 10
 
 
-def cycle_bytes(servos: int, goal_size: int = 2, position_size: int = 2) -> dict[str, int]:
-    """Bytes on the wire of one cycle (Protocol 1.0 packet layouts)."""
-    sync_write = 2 + 1 + 1 + 1 + 2 + servos * (1 + goal_size) + 1  # FF FF ID LEN INST addr L .. CHK
-    bulk_request = 2 + 1 + 1 + 1 + 1 + 3 * servos + 1  # FF FF ID LEN INST 00 [L id addr].. CHK
-    bulk_replies = servos * (2 + 1 + 1 + 1 + position_size + 1)  # FF FF ID LEN ERR data CHK
-    return {"sync_write": sync_write, "bulk_request": bulk_request, "bulk_replies": bulk_replies}
+def cycle_bytes(servos: int, protocol: float = 1.0) -> dict[str, int]:
+    """Bytes on the wire of one cycle (the protocol's packet layouts, no stuffing needed)."""
+    if protocol == 2.0:  # FF FF FD 00 ID LEN_L LEN_H INST ... CRC_L CRC_H; 4-byte positions
+        sync_write = 7 + 1 + 4 + servos * (1 + 4) + 2  # addr 2, len 2, [id data..]
+        read_request = 7 + 1 + 4 + servos + 2  # addr 2, len 2, ids
+        replies = servos * (7 + 1 + 1 + 4 + 2)  # INST 0x55, ERR, data
+        return {"sync_write": sync_write, "read_request": read_request, "replies": replies}
+    sync_write = 2 + 1 + 1 + 1 + 2 + servos * (1 + 2) + 1  # FF FF ID LEN INST addr L .. CHK
+    read_request = 2 + 1 + 1 + 1 + 1 + 3 * servos + 1  # FF FF ID LEN INST 00 [L id addr].. CHK
+    replies = servos * (2 + 1 + 1 + 1 + 2 + 1)  # FF FF ID LEN ERR data CHK
+    return {"sync_write": sync_write, "read_request": read_request, "replies": replies}
 
 
 def make_cycle(bus: Bus, robot: RobotConfig) -> Callable[[int], None]:
@@ -61,7 +69,8 @@ def measure(cycle: Callable[[int], None], cycles: int) -> float:
 def bench_in_process(robot: RobotConfig, cycles: int) -> tuple[float, float]:
     """(cycles/s wall time, simulated seconds per cycle) on the in-process virtual port."""
     virtual = build_kinematic_bus(robot)
-    bus = Bus(open_virtual_port(virtual, robot.bus.baudrate), robot.bus.baudrate)
+    port = open_virtual_port(virtual, robot.bus.baudrate)
+    bus = Bus(port, robot.bus.baudrate, protocol=robot.bus.protocol)
     cycle = make_cycle(bus, robot)
     rate = measure(cycle, cycles)
     before = virtual.now
@@ -78,7 +87,7 @@ def bench_pty(robot: RobotConfig, cycles: int) -> float | None:
     server = PtyServer(build_kinematic_bus(robot), baudrate=robot.bus.baudrate)
     server.start()
     try:
-        bus = Bus.open(server.path, robot.bus.baudrate)
+        bus = Bus.open(server.path, robot.bus.baudrate, protocol=robot.bus.protocol)
         try:
             return measure(make_cycle(bus, robot), cycles)
         finally:
@@ -87,24 +96,22 @@ def bench_pty(robot: RobotConfig, cycles: int) -> float | None:
         server.stop()
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--robot", default="nicu")
-    parser.add_argument("--cycles", type=int, default=2000)
-    args = parser.parse_args()
-    robot = load_robot(args.robot)
+def report(robot: RobotConfig, cycles: int) -> None:
+    """Print the figures of one robot's control cycle."""
     baud = robot.bus.baudrate
-    sizes = cycle_bytes(len(robot.joints))
+    protocol = robot.bus.protocol
+    sizes = cycle_bytes(len(robot.joints), protocol)
     total = sum(sizes.values())
     wire_s = total * BITS_PER_BYTE / baud
+    group_read = "bulk read" if protocol == 1.0 else "sync read"
     print(
-        f"robot {robot.name}: {len(robot.joints)} servos at {baud} bps, Return Delay Time "
-        f"{robot.bus.return_delay_time} (x 2 us)"
+        f"robot {robot.name}: {len(robot.joints)} servos at {baud} bps, Protocol {protocol:.1f}, "
+        f"Return Delay Time {robot.bus.return_delay_time} (x 2 us)"
     )
     print(
-        f"bytes per cycle: {sizes['sync_write']} sync write + {sizes['bulk_request']} bulk "
-        f"read request + {sizes['bulk_replies']} replies = {total} -> {wire_s * 1e6:.0f} us "
-        "on the wire"
+        f"bytes per cycle: {sizes['sync_write']} sync write + {sizes['read_request']} "
+        f"{group_read} request + {sizes['replies']} replies = {total} -> "
+        f"{wire_s * 1e6:.0f} us on the wire"
     )
     print(f"{'backend':<28} {'cycles/s':>9} {'transactions/s':>15} {'% of wire limit':>16}")
 
@@ -115,17 +122,28 @@ def main() -> None:
         )
 
     row("wire-time limit", 1 / wire_s)
-    in_process, simulated = bench_in_process(robot, args.cycles)
-    row("in-process (sim:nicu)", in_process)
-    pty = bench_pty(robot, args.cycles)
+    in_process, simulated = bench_in_process(robot, cycles)
+    row(f"in-process (sim:{robot.name})", in_process)
+    pty = bench_pty(robot, cycles)
     if pty is None:
         print("pseudo-terminal: hal.virtual.pty_server.PtyServer not available")
     else:
         row("pseudo-terminal (PtyServer)", pty)
     print(
-        f"simulated bus time per in-process cycle: {simulated * 1e6:.0f} us "
-        f"(wire time {wire_s * 1e6:.0f} us)"
+        f"in-process cycle: {1e6 / in_process:.0f} us of wall time = "
+        f"{1 / (in_process * wire_s):.2f} x its wire time; simulated bus time "
+        f"{simulated * 1e6:.0f} us"
     )
+    print()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--robots", nargs="+", default=["nicu", "nicu-mx2", "omx"])
+    parser.add_argument("--cycles", type=int, default=2000)
+    args = parser.parse_args()
+    for name in args.robots:
+        report(load_robot(name), args.cycles)
 
 
 if __name__ == "__main__":
