@@ -127,7 +127,7 @@ class DynamixelServo:
                 "and cable"
             )
         if found != self.table.model_number:
-            other = control_table_for_model_number(found)
+            other = control_table_for_model_number(found, self.table.protocol)
             name = other.model if other else "an unknown model"
             raise WrongModelError(
                 f"servo {self.servo_id} is {name} (model number {found}), expected {self.model} "

@@ -19,10 +19,13 @@ from nicu_arm.robot_config import load_robot
 pytestmark = pytest.mark.slow  # subprocesses
 
 
-@pytest.fixture
-def served_nicu() -> Iterator[tuple[subprocess.Popen[str], str]]:
+@pytest.fixture(params=["nicu", "omx"])
+def served_nicu(
+    request: pytest.FixtureRequest,
+) -> Iterator[tuple[subprocess.Popen[str], str, str]]:
+    """``virtual-bus`` of NICU (Protocol 1.0) and of the OpenManipulator-X (Protocol 2.0)."""
     process = subprocess.Popen(
-        [sys.executable, "-m", "nicu_arm", "virtual-bus", "--robot", "nicu"],
+        [sys.executable, "-m", "nicu_arm", "virtual-bus", "--robot", request.param],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -30,7 +33,7 @@ def served_nicu() -> Iterator[tuple[subprocess.Popen[str], str]]:
     assert process.stdout is not None
     path = process.stdout.readline().strip()
     try:
-        yield process, path
+        yield process, path, request.param
     finally:
         if process.poll() is None:
             process.kill()
@@ -38,21 +41,21 @@ def served_nicu() -> Iterator[tuple[subprocess.Popen[str], str]]:
 
 
 def test_device_path_first_then_serves_until_sigterm(
-    served_nicu: tuple[subprocess.Popen[str], str],
+    served_nicu: tuple[subprocess.Popen[str], str, str],
 ) -> None:
-    process, path = served_nicu
+    process, path, name = served_nicu
     assert path.startswith("/dev/"), path
     assert stat.S_IMODE(os.stat(path).st_mode) == 0o600
-    robot = load_robot("nicu")
-    with Bus.open(path, robot.bus.baudrate) as bus:
+    robot = load_robot(name)
+    with Bus.open(path, robot.bus.baudrate, protocol=robot.bus.protocol) as bus:
         for joint in robot.joints:
             assert bus.ping(joint.servo_id) == control_table(joint.model).model_number
-        table = control_table("MX-64")
+        table = control_table(robot.joints[0].model)
         bus.write(11, table, "torque_enable", 1)
         assert bus.read(11, table, "torque_enable") == 1
-        # the limp arm hangs near URDF zero, where the servo reads its mounting offset
-        hanging = bus.read(12, table, "present_position")
-        assert abs(hanging - robot.joint("shoulder_pitch").sim_mounting_offset) < 40
+        # the limp arm rests near URDF zero, where the servo reads its mounting offset
+        resting = bus.read(12, table, "present_position")
+        assert abs(resting - robot.joints[1].sim_mounting_offset) < 40
     process.send_signal(signal.SIGTERM)
     assert process.wait(timeout=20) == 0
 
