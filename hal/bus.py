@@ -142,16 +142,17 @@ class Bus(Transactions):
     def ping(self, servo_id: int, *, tries: int | None = None) -> int | None:
         """The Model Number of the servo at ``servo_id``, or None if nothing answers.
 
-        Protocol 1.0: PING, then READ of Model Number (what ``dynamixel_sdk``'s ping does, with
-        the data checked). Protocol 2.0: the PING reply carries the Model Number. Error bits in
-        the reply are logged, not raised: an overheated servo is still present. ``tries``
-        overrides the bus's retry count (``scan`` uses 1).
+        Sends PING, then READ of Model Number (what ``dynamixel_sdk``'s ping does on 1.0, with
+        the data checked; on 2.0 the PING reply carries the model number too, and the READ
+        tells a servo at Status Return Level 0 from one that answers reads, as on 1.0). Error
+        bits in the reply are logged, not raised: an overheated servo is still present.
+        ``tries`` overrides the bus's retry count (``scan`` uses 1).
         """
         check_unicast(servo_id, "ping")
-        two = self.protocol == 2.0
+        ping_data = 3 if self.protocol == 2.0 else 0  # model number (2 bytes) and firmware
         try:
             reply = self._request(
-                servo_id, PING, [], tries=tries, reply_length=3 if two else 0, raise_errors=False
+                servo_id, PING, [], tries=tries, reply_length=ping_data, raise_errors=False
             )
         except BusTimeoutError:
             return None
@@ -159,23 +160,20 @@ class Bus(Transactions):
             logger.warning(
                 "%s answered PING with error byte 0x%02X", self._describe(servo_id), reply.error
             )
-        if two:
-            data = reply.data[:2]
-        else:
-            try:
-                data = self._request(
-                    servo_id,
-                    READ,
-                    [_MODEL_NUMBER_ADDRESS, 2],
-                    tries=tries,
-                    reply_length=2,
-                    raise_errors=False,
-                ).data
-            except BusTimeoutError as error:
-                raise StatusReturnLevelError(
-                    f"{self._describe(servo_id)} answers PING but not READ: its Status Return "
-                    "Level is 0 (PING only), so nothing of it can be read; set it to 2"
-                ) from error
+        try:
+            data = self._request(
+                servo_id,
+                READ,
+                self._wire.read_params(_MODEL_NUMBER_ADDRESS, 2),
+                tries=tries,
+                reply_length=2,
+                raise_errors=False,
+            ).data
+        except BusTimeoutError as error:
+            raise StatusReturnLevelError(
+                f"{self._describe(servo_id)} answers PING but not READ: its Status Return "
+                "Level is 0 (PING only), so nothing of it can be read; set it to 2"
+            ) from error
         if len(data) != 2:  # a servo with error bits set may send no data
             where = self._describe(servo_id)
             raise ProtocolError(f"{where} answered PING but not its Model Number")

@@ -163,10 +163,10 @@ def test_the_same_bus_works_over_a_pseudo_terminal(protocol: float) -> None:
 # -- Protocol 2.0 only ----------------------------------------------------------------------------
 
 
-def test_ping_reads_the_model_number_from_the_ping_reply() -> None:
+def test_ping_then_read_of_the_model_number_as_on_1_0() -> None:
     bus, _, port = make_bus(servo("XL330-M288", 3))
     assert bus.ping(3) == 1200
-    assert port.packets == 1  # no READ after the PING on 2.0
+    assert port.packets == 2  # PING, READ: a servo at Status Return Level 0 is told apart
     assert bus.read_firmware_version(3) == control_table("XL330-M288")["firmware_version"].initial
 
 

@@ -8,7 +8,7 @@ import pytest
 from hal.bus import Bus
 from hal.control_table import control_table
 from hal.errors import BusTimeoutError, StatusReturnLevelError
-from hal.servos import MX64
+from hal.servos import driver_for
 from hal.virtual import PtyServer, VirtualBus, VirtualServo
 from hal.virtual.port import open_virtual_port
 from nicu_arm.cli import main
@@ -16,19 +16,24 @@ from nicu_arm.robot_config import load_robot
 from nicu_arm.virtual_hardware import build_kinematic_bus
 
 BAUD = 1_000_000
-MX64_TABLE = control_table("MX-64")
 
 
-def _bus(level: int) -> tuple[Bus, VirtualBus]:
-    virtual = VirtualBus([VirtualServo("MX-64", 1, BAUD, overrides={"status_return_level": level})])
-    return Bus(open_virtual_port(virtual, BAUD), BAUD, retries=1), virtual
+MODEL = {1.0: "MX-64", 2.0: "MX-64(2.0)"}
+BOTH = pytest.mark.parametrize("protocol", [1.0, 2.0])
 
 
-def test_level_1_writes_go_out_without_waiting_once_the_driver_knows() -> None:
-    bus, virtual = _bus(1)
+def _bus(level: int, protocol: float = 1.0) -> tuple[Bus, VirtualBus]:
+    servo = VirtualServo(MODEL[protocol], 1, BAUD, overrides={"status_return_level": level})
+    virtual = VirtualBus([servo])
+    return Bus(open_virtual_port(virtual, BAUD), BAUD, retries=1, protocol=protocol), virtual
+
+
+@BOTH
+def test_level_1_writes_go_out_without_waiting_once_the_driver_knows(protocol: float) -> None:
+    bus, virtual = _bus(1, protocol)
     with pytest.raises(BusTimeoutError):  # the bus still expects a reply to a write
-        bus.write(1, MX64_TABLE, "led", 1)
-    servo = MX64(bus, 1)
+        bus.write(1, control_table(MODEL[protocol]), "led", 1)
+    servo = driver_for(MODEL[protocol])(bus, 1)
     servo.connect()  # reads the level: writes are now sent without waiting
     before = virtual.now
     servo.write("goal_position", 1000)
@@ -37,30 +42,34 @@ def test_level_1_writes_go_out_without_waiting_once_the_driver_knows() -> None:
     assert servo.read("goal_position") == 1000  # READ is still answered at level 1
 
 
-def test_level_0_says_that_nothing_can_be_read() -> None:
-    bus, _ = _bus(0)
+@BOTH
+def test_level_0_says_that_nothing_can_be_read(protocol: float) -> None:
+    bus, _ = _bus(0, protocol)
     with pytest.raises(StatusReturnLevelError, match="Status Return Level is 0"):
-        MX64(bus, 1).connect()
+        driver_for(MODEL[protocol])(bus, 1).connect()
 
 
 @pytest.mark.parametrize("level", [0, 1])
+@pytest.mark.parametrize("name", ["nicu", "nicu-mx2"])
 def test_configure_over_the_pty_sets_level_2(
-    level: int, capsys: pytest.CaptureFixture[str]
+    name: str, level: int, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    robot = load_robot("nicu")
+    robot = load_robot(name)
+    protocol = robot.bus.protocol
     with PtyServer(build_kinematic_bus(robot)) as server:
-        with Bus.open(server.path, BAUD) as bus:
+        with Bus.open(server.path, BAUD, protocol=protocol) as bus:
             for joint in robot.joints:
                 bus.write(joint.servo_id, control_table(joint.model), "status_return_level", level)
-        code = main(["status", "--port", server.path])
+        code = main(["status", "--port", server.path, "--robot", name])
         out = capsys.readouterr().out
         if level == 0:  # nothing can be read: status says so and what to run
             assert code == 1 and out.count("Status Return Level 0") == len(robot.joints)
             assert "nicu-arm configure" in out
         else:  # reads are answered at level 1
             assert code == 0
-        assert main(["configure", "--port", server.path]) == 0
+        assert main(["configure", "--port", server.path, "--robot", name]) == 0
         assert capsys.readouterr().out.count("'status_return_level': 2") == len(robot.joints)
-        assert main(["status", "--port", server.path]) == 0
-        with Bus.open(server.path, BAUD) as bus:
-            assert bus.read(11, MX64_TABLE, "status_return_level") == 2
+        assert main(["status", "--port", server.path, "--robot", name]) == 0
+        with Bus.open(server.path, BAUD, protocol=protocol) as bus:
+            table = control_table(robot.joints[0].model)
+            assert bus.read(11, table, "status_return_level") == 2
