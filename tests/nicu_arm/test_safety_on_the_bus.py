@@ -12,21 +12,26 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from hal.protocol1 import SYNC_WRITE, WRITE, InstructionParser
+from hal import protocol1, protocol2
+from hal.control_table import control_table
+from hal.packet_stream import PacketStream
 from hal.virtual.bus import VirtualBus
 from nicu_arm.backends import Session, open_session
 from nicu_arm.errors import NicuArmError
 from nicu_arm.robot_config import load_robot
 
-GOAL_POSITION = 30  # control-table address, both models
-
 
 class GoalSpy:
-    """Records every Goal Position a packet on the virtual bus carries: {servo ID: [ticks]}."""
+    """Records every Goal Position a packet on the virtual bus carries: {servo ID: [ticks]}
+    (WRITE and SYNC_WRITE, Protocol 1.0 or 2.0 as the bus speaks)."""
 
-    def __init__(self, bus: VirtualBus) -> None:
+    def __init__(self, bus: VirtualBus, goal_address: int, goal_size: int) -> None:
         self.goals: dict[int, list[int]] = {}
-        self._parser = InstructionParser()
+        self._protocol = bus.protocol
+        self._parser: PacketStream = (
+            protocol2.InstructionParser() if bus.protocol == 2.0 else protocol1.InstructionParser()
+        )
+        self._address, self._size = goal_address, goal_size
         original = bus.write
 
         def write(data: bytes, baudrate: int) -> None:
@@ -39,23 +44,35 @@ class GoalSpy:
         bus.write = write  # type: ignore[method-assign]
 
     def _record(self, instruction: int, servo_id: int, params: bytes) -> None:
-        if instruction == WRITE and params[:1] == bytes([GOAL_POSITION]):
-            self.goals.setdefault(servo_id, []).append(int.from_bytes(params[1:3], "little"))
-        elif instruction == SYNC_WRITE and params[:1] == bytes([GOAL_POSITION]):
+        width = 2 if self._protocol == 2.0 else 1  # bytes of the address field
+        if int.from_bytes(params[:width], "little") != self._address or len(params) < width:
+            return
+        if instruction == protocol1.WRITE:  # the same code on both protocols
+            value = int.from_bytes(params[width : width + self._size], "little", signed=True)
+            self.goals.setdefault(servo_id, []).append(value)
+        elif instruction == protocol1.SYNC_WRITE and self._protocol == 1.0:
             size = params[1]
             for start in range(2, len(params), size + 1):
                 servo = params[start]
                 value = int.from_bytes(params[start + 1 : start + 1 + size], "little")
                 self.goals.setdefault(servo, []).append(value)
+        elif instruction == protocol2.SYNC_WRITE and self._protocol == 2.0:
+            for entry in protocol2.sync_write_entries(params) or ():
+                value = int.from_bytes(entry.data, "little", signed=True)
+                self.goals.setdefault(entry.servo_id, []).append(value)
 
 
-@pytest.fixture(scope="module")
-def spied_session(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Session, GoalSpy]]:
+@pytest.fixture(scope="module", params=["nicu", "nicu-mx2"])
+def spied_session(
+    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
+) -> Iterator[tuple[Session, GoalSpy]]:
     monkeypatch = pytest.MonkeyPatch()
     monkeypatch.setenv("NICU_ARM_HOME", str(tmp_path_factory.mktemp("home")))
-    with open_session(load_robot("nicu"), "sim:nicu") as session:
+    robot = load_robot(request.param)
+    goal = control_table(robot.joints[0].model)["goal_position"]
+    with open_session(robot, f"sim:{robot.name}") as session:
         assert session.simulator is not None
-        yield session, GoalSpy(session.simulator.bus)
+        yield session, GoalSpy(session.simulator.bus, goal.address, goal.size)
     monkeypatch.undo()
 
 
@@ -92,6 +109,15 @@ def test_no_goal_outside_the_limits_ever_reaches_a_servo(
         ends = sorted((calibration.to_ticks(low), calibration.to_ticks(high)))
         for ticks in spy.goals.get(joint.servo_id, []):
             assert ends[0] <= ticks <= ends[1], (joint.name, ticks, ends)
+
+
+def test_the_spy_sees_the_goals_of_a_move(spied_session: tuple[Session, GoalSpy]) -> None:
+    session, spy = spied_session
+    robot = session.arm.robot
+    before = {sid: len(goals) for sid, goals in spy.goals.items()}
+    session.arm.move(np.array([robot.home[j.name] for j in robot.joints]))
+    for joint in robot.joints:
+        assert len(spy.goals.get(joint.servo_id, [])) > before.get(joint.servo_id, 0)
 
 
 def trajectory(home: Path) -> list[np.ndarray]:
