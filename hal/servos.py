@@ -30,6 +30,9 @@ from hal.bus import Bus
 from hal.control_table import ControlTable, control_table, control_table_for_model_number
 from hal.errors import (
     BusTimeoutError,
+    InputVoltageError,
+    OverheatingError,
+    OverloadError,
     WrongModelError,
     describe_error_bits,
 )
@@ -144,6 +147,45 @@ class DynamixelServo:
     def reboot(self) -> None:
         """REBOOT (Protocol 2.0): RAM to power-on values, a latched hardware error cleared."""
         self.bus.reboot(self.servo_id)
+
+    def recover_from_shutdown(self, *, overload: bool) -> bool:
+        """Clear a Protocol 2.0 shutdown the way a 1.0 servo recovers; whether it rebooted.
+
+        A 1.0 servo needs nothing here (its conditions clear by themselves, and the Torque
+        Limit write that re-enables it also clears an overload). A 2.0 servo latches the cause
+        in Hardware Error Status until a REBOOT: this reboots it when the latched causes are
+        over-temperature or input voltage that now read within their limits, and with
+        ``overload`` also an overload (the caller's explicit choice, as writing a non-zero Torque
+        Limit is on 1.0). RAM returns to power-on values (torque off); re-apply the settings
+        after it.
+        """
+        if not self.roles.has_operating_mode:
+            return False
+        latched = self._read_unraised("hardware_error_status")
+        clearable = InputVoltageError.bit | OverheatingError.bit
+        if overload:
+            clearable |= OverloadError.bit
+        if not latched or latched & ~clearable:
+            return False
+        read = self._read_unraised
+        hot = latched & OverheatingError.bit
+        if hot and read("present_temperature") > read("temperature_limit"):
+            return False
+        if latched & InputVoltageError.bit:
+            volts = read(self.roles.present_voltage)
+            if not read("min_voltage_limit") <= volts <= read("max_voltage_limit"):
+                return False
+        self.reboot()
+        return True
+
+    def _read_unraised(self, name: str) -> int:
+        """Register ``name``, read even while the servo reports an error (raises only when the
+        reply carries no data)."""
+        register = self.table[name]
+        reply = self.bus.read_status(self.servo_id, register.address, register.size)
+        if len(reply.data) != register.size:
+            raise self.bus.servo_error(self.servo_id, reply.error, f"READ of {name}")
+        return decode_registers(self.table, register.address, reply.data, [name])[name]
 
     def close(self) -> None:
         """Turn the torque off (the shaft goes limp). The bus stays open."""

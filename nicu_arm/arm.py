@@ -164,7 +164,8 @@ class Arm:
     def connect(self) -> None:
         """Check every servo's model and Operating Mode, set speed and torque caps; torque stays
         off. Raises :class:`~nicu_arm.errors.OperatingModeError` for a 2.0 servo that is not in
-        position mode (3)."""
+        position mode (3), and a servo's error while it reports one (an overload stays latched
+        until a power cycle, or on 2.0 a REBOOT)."""
         for servo, name in zip(self._servos, self.joint_names, strict=True):
             servo.connect()
             mode = servo.operating_mode()
@@ -377,6 +378,8 @@ class Arm:
         else:
             self.policy.check_limits(target)
             saturated = np.zeros(len(target), dtype=bool)
+        if not self._torque_on:
+            self._recover_cleared_shutdowns()
         present = self._present()
         self._settled = None
         restarted = self._restarted()
@@ -409,6 +412,15 @@ class Arm:
         self._settled = (self._clock(), joints)
         position = self.sensor.hand_position(joints)
         return MoveResult(position, joints, saturated, len(waypoints))
+
+    def _recover_cleared_shutdowns(self) -> None:
+        """Reboot the 2.0 servos whose shutdown cause (heat, supply) has cleared, as a 1.0 servo
+        recovers by itself once cool; an overload stays latched on both protocols."""
+        for servo, name in zip(self._servos, self.joint_names, strict=True):
+            if servo.recover_from_shutdown(overload=False):
+                _log.warning(
+                    "servo %d (%s) rebooted: its shutdown cause cleared", servo.servo_id, name
+                )
 
     def _present(self) -> np.ndarray:
         """Where the move starts: the reading that ended the previous move if it is at most

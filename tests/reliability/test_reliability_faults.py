@@ -20,6 +20,8 @@ from hal.errors import (
     OverheatingError,
     OverloadError,
 )
+from hal.register_roles import roles_for
+from hal.servos import driver_for
 from hal.virtual import VirtualBus
 from hal.virtual.faults import FaultInjector, parse_fault_spec
 from hal.virtual.port import open_virtual_port
@@ -39,22 +41,23 @@ MX64 = control_table("MX-64")
 TICK = 2 * math.pi / 4096
 
 
-@pytest.fixture(scope="module")
-def robot() -> RobotConfig:
-    return load_robot("nicu")
+@pytest.fixture(scope="module", params=["nicu", "nicu-mx2"])
+def robot(request: pytest.FixtureRequest) -> RobotConfig:
+    """NICU on Protocol 1.0 and on MX(2.0) firmware: the same faults, the same reactions."""
+    return load_robot(request.param)
 
 
-def calibration(tmp_path_factory: pytest.TempPathFactory) -> Calibration:
+def calibration(tmp_path_factory: pytest.TempPathFactory, name: str = "nicu") -> Calibration:
     import yaml
 
-    path = tmp_path_factory.mktemp("cal") / "nicu-sim.yaml"
-    path.write_text(yaml.safe_dump(nominal_sim_calibration(load_robot("nicu")).to_document()))
+    path = tmp_path_factory.mktemp("cal") / f"{name}-sim.yaml"
+    path.write_text(yaml.safe_dump(nominal_sim_calibration(load_robot(name)).to_document()))
     return load_calibration(path)
 
 
 @pytest.fixture(scope="module")
-def nicu_calibration(tmp_path_factory: pytest.TempPathFactory) -> Calibration:
-    return calibration(tmp_path_factory)
+def nicu_calibration(robot: RobotConfig, tmp_path_factory: pytest.TempPathFactory) -> Calibration:
+    return calibration(tmp_path_factory, robot.name)
 
 
 def kinematic_arm(
@@ -63,7 +66,8 @@ def kinematic_arm(
     """The NICU's servos on kinematic joints, an Arm on them, the faults of ``faults`` installed
     (times relative to now)."""
     virtual = build_kinematic_bus(robot)
-    bus = Bus(open_virtual_port(virtual, robot.bus.baudrate), robot.bus.baudrate)
+    port = open_virtual_port(virtual, robot.bus.baudrate)
+    bus = Bus(port, robot.bus.baudrate, protocol=robot.bus.protocol)
     arm = Arm(
         robot,
         bus,
@@ -142,11 +146,12 @@ def test_an_unplugged_servo_holds_the_arm_then_comes_back_re_enabled(
         arm.move(target)
     virtual.wait(0.5)
     assert virtual.servo(13).register_value("torque_enable") == 0  # came back limp
-    assert virtual.servo(13).register_value("moving_speed") == 0  # and at full speed
+    speed_cap = roles_for(control_table(robot.joint("shoulder_roll").model)).speed_cap
+    assert virtual.servo(13).register_value(speed_cap) == 0  # and at full speed
     result = arm.move(target)
     assert arm.power_losses == 1
     assert torque_enables(virtual) == [1] * len(robot.joints)
-    assert virtual.servo(13).register_value("moving_speed") == robot.safety.moving_speed
+    assert virtual.servo(13).register_value(speed_cap) == robot.safety.moving_speed
     assert np.all(np.abs(result.joints - target) < 3 * TICK)
     del first, injector
 
@@ -175,9 +180,37 @@ def test_an_overload_cuts_the_torque_and_names_the_servo(
     arm, virtual, _ = kinematic_arm(robot, nicu_calibration)
     arm.move(home(robot))
     virtual.call_at(virtual.now + 0.001, lambda: virtual.servo(12).set_overload(True))
-    with pytest.raises(OverloadError, match="servo 12 reported overload error"):
+    with pytest.raises(
+        OverloadError, match=r"servo 12 reported (hardware alert \()?overload error"
+    ):
         arm.move(targets(robot, 1)[0])
     assert torque_enables(virtual) == [0] * len(robot.joints)
+
+
+def test_an_overload_stays_latched_until_the_servo_is_cleared(
+    robot: RobotConfig, nicu_calibration: Calibration
+) -> None:
+    """1.0: the Overload bit holds until a non-zero Torque Limit is written; 2.0: Hardware
+    Error Status holds until a REBOOT. Neither the next move nor a new connect clears it."""
+    arm, virtual, _ = kinematic_arm(robot, nicu_calibration)
+    arm.move(home(robot))
+    virtual.call_at(virtual.now + 0.001, lambda: virtual.servo(12).set_overload(True))
+    with pytest.raises(OverloadError):
+        arm.move(targets(robot, 1)[0])
+    with pytest.raises(OverloadError):  # still latched at the next move
+        arm.move(home(robot))
+    with pytest.raises(OverloadError):
+        arm.connect()
+    servo = driver_for(robot.joint("shoulder_pitch").model)(arm.bus, 12)
+    if robot.bus.protocol == 2.0:
+        assert servo.recover_from_shutdown(overload=True)  # the explicit REBOOT
+    else:
+        assert not servo.recover_from_shutdown(overload=True)  # nothing to do on 1.0
+        servo.write("torque_limit", robot.safety.torque_limit)
+    arm.connect()
+    result = arm.move(home(robot))
+    assert np.all(np.abs(result.joints - home(robot)) < 3 * TICK)
+    assert torque_enables(virtual) == [1] * len(robot.joints)
 
 
 def test_a_supply_sag_holds_the_position(robot: RobotConfig, nicu_calibration: Calibration) -> None:
@@ -308,7 +341,7 @@ def pty_arm(
     virtual = build_kinematic_bus(robot)
     FaultInjector(parse_fault_spec("drop=0.03,corrupt=0.01,garbage=0.01,seed=5")).install(virtual)
     with PtyServer(virtual, baudrate=robot.bus.baudrate) as server:
-        bus = Bus.open(server.path, robot.bus.baudrate)
+        bus = Bus.open(server.path, robot.bus.baudrate, protocol=robot.bus.protocol)
         arm = Arm(
             robot,
             bus,
