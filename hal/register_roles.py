@@ -36,10 +36,11 @@ from functools import cache
 from hal.control_table import ControlTable, ServoPhysics
 from hal.units import (
     LOAD_UNITS_AT_STALL,
-    MAGNITUDE_MASK,
-    RPM_TO_RAD_S,
     decode_signed_magnitude,
     encode_signed_magnitude,
+    moving_speed_limit,
+    profile_velocity_limit,
+    torque_limit_to_nm,
 )
 
 __all__ = ["POSITION_MODE", "RegisterRoles", "roles_for"]
@@ -90,15 +91,13 @@ class RegisterRoles:
 
     def speed_cap_rad_s(self, value: int, physics: ServoPhysics) -> float:
         """The speed cap (rad/s) a speed-cap register value sets; 0: the no-load speed."""
-        no_load = physics.no_load_speed_rpm * RPM_TO_RAD_S
-        units = value & MAGNITUDE_MASK if self.sign_magnitude else abs(value)
-        if units == 0:
-            return no_load
-        return min(units * physics.speed_unit_rpm * RPM_TO_RAD_S, no_load)
+        if self.sign_magnitude:
+            return moving_speed_limit(value, physics)
+        return profile_velocity_limit(abs(value), physics)
 
     def torque_cap_nm(self, value: int, stall_torque_nm: float) -> float:
-        """The torque cap (N*m) a torque-cap register value sets."""
-        return abs(value) / self.torque_full_scale * stall_torque_nm
+        """The torque cap (N*m) a torque-cap register value sets (Goal PWM's sign ignored)."""
+        return torque_limit_to_nm(abs(value), stall_torque_nm, self.torque_full_scale)
 
     def encode_speed(self, units: float) -> int:
         """Present Speed's register value of a signed speed in speed units (CCW positive)."""

@@ -5,7 +5,8 @@ into radians, rad/s and percent, and the virtual servos (:mod:`hal.virtual`) to 
 state into register values and registers into a drive command. Per-model figures come from the
 control table's :class:`~hal.control_table.ServoPhysics` (``ticks_per_revolution``,
 ``speed_unit_rpm``, ``no_load_speed_rpm``, ``stall_torque_nm``); the constants here are the
-register encodings the MX series shares on Protocol 1.0 firmware.
+register encodings the MX series shares on Protocol 1.0 firmware, and Profile Velocity's cap on
+Protocol 2.0 (:mod:`hal.register_roles` says which register plays which part on each).
 
 Conventions, on the servo's **output shaft**:
 
@@ -43,6 +44,7 @@ __all__ = [
     "encode_signed_magnitude",
     "load_percent_from_register",
     "moving_speed_limit",
+    "profile_velocity_limit",
     "rad_s_to_register",
     "radians_to_ticks",
     "radians_to_ticks_exact",
@@ -134,9 +136,12 @@ def load_percent_from_register(raw: int) -> float:
     return decode_signed_magnitude(raw) * LOAD_PERCENT_PER_UNIT
 
 
-def torque_limit_to_nm(torque_limit: int, stall_torque_nm: float) -> float:
-    """The torque cap (N*m) a Torque Limit value (0..1023) sets."""
-    return torque_limit / TORQUE_FULL_SCALE * stall_torque_nm
+def torque_limit_to_nm(
+    torque_limit: int, stall_torque_nm: float, full_scale: int = TORQUE_FULL_SCALE
+) -> float:
+    """The torque cap (N*m) a Torque Limit value (0..1023) sets; ``full_scale`` is the value of
+    100 % (1023 for Torque Limit; Protocol 2.0's Goal PWM uses its PWM Limit's maximum, 885)."""
+    return torque_limit / full_scale * stall_torque_nm
 
 
 def moving_speed_limit(moving_speed: int, physics: ServoPhysics) -> float:
@@ -145,11 +150,16 @@ def moving_speed_limit(moving_speed: int, physics: ServoPhysics) -> float:
     Only the magnitude bits count; 0 means no cap, i.e. the no-load speed, which also caps any
     larger value.
     """
+    return profile_velocity_limit(moving_speed & MAGNITUDE_MASK, physics)
+
+
+def profile_velocity_limit(profile_velocity: int, physics: ServoPhysics) -> float:
+    """The speed cap (rad/s) a Protocol 2.0 Profile Velocity value sets (all its bits count);
+    0 means no cap, i.e. the no-load speed, which also caps any larger value."""
     no_load = physics.no_load_speed_rpm * RPM_TO_RAD_S
-    units = moving_speed & MAGNITUDE_MASK
-    if units == 0:
+    if profile_velocity == 0:
         return no_load
-    return min(units * physics.speed_unit_rpm * RPM_TO_RAD_S, no_load)
+    return min(profile_velocity * physics.speed_unit_rpm * RPM_TO_RAD_S, no_load)
 
 
 def volts_from_register(raw: int) -> float:

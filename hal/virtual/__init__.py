@@ -1,5 +1,5 @@
-"""The virtual side of the bus: servos that answer Protocol 1.0 packets, the bus that carries
-them on a simulated clock, simple joint models, and a pseudo-terminal server."""
+"""The virtual side of the bus: servos that answer Protocol 1.0 or 2.0 packets, the bus that
+carries them on a simulated clock, simple joint models, and a pseudo-terminal server."""
 
 from hal.packet_stream import InstructionPacket, ParsedPacket
 from hal.protocol1 import (
