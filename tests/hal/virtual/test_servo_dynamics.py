@@ -10,10 +10,10 @@ from pathlib import Path
 
 import pytest
 from dynamixel_sdk import COMM_SUCCESS, PacketHandler
+from pushing_joint import PushingJoint
 
 from hal.control_table import control_table
 from hal.virtual import KinematicJoint, KinematicWorld, VirtualBus, VirtualServo
-from hal.virtual.joint_model import DriveCommand, ShaftState
 from hal.virtual.port import VirtualPortHandler
 from hal.virtual.thermal import ThermalModel
 
@@ -24,27 +24,6 @@ VOLTAGE, OVERHEAT, OVERLOAD = 0x01, 0x04, 0x20
 CW = 0x400  # direction bit of Present Load
 
 ph = PacketHandler(1.0)
-
-
-class PushingJoint:
-    """A JointModel whose motor always applies its whole torque cap, clockwise.
-
-    ``reaches_goal`` False: blocked by an obstacle, the shaft never arrives (``moving`` while
-    driven). True: it arrived but holds a load as heavy as the cap (no overload, only heat).
-    """
-
-    def __init__(self, reaches_goal: bool = False) -> None:
-        self.reaches_goal = reaches_goal
-        self.drive: DriveCommand | None = None
-
-    def command(self, drive: DriveCommand) -> None:
-        self.drive = drive
-
-    def state(self) -> ShaftState:
-        d = self.drive
-        driving = d is not None and d.torque_enabled and d.max_torque > 0
-        torque = -d.max_torque if d is not None and driving else 0.0
-        return ShaftState(math.pi, 0.0, torque, moving=driving and not self.reaches_goal)
 
 
 def make_port(servo: VirtualServo) -> VirtualPortHandler:
