@@ -306,7 +306,7 @@ def _home(document: _RobotDocument, joints: tuple[JointConfig, ...], path: str) 
 
 
 def load_robot(name_or_path: str | Path) -> RobotConfig:
-    """Load and validate a robot config by name (``nicu``, ``suralp``, ``planar5``) or path.
+    """Load and validate a robot config by name (``nicu``, ``omx``: :func:`known_robots`) or path.
 
     Raises :class:`ConfigError` naming the file, the field and what was expected.
     """

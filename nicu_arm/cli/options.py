@@ -15,7 +15,7 @@ from hal.errors import ConfigError
 from hal.ports import PortAddress, parse_port
 from nicu_arm.backends import SENSORS
 from nicu_arm.errors import UsageError
-from nicu_arm.robot_config import RobotConfig, load_robot
+from nicu_arm.robot_config import RobotConfig, known_robots, load_robot
 from nicu_arm.sim_port import SIM_SCHEME, SimSpec
 
 __all__ = [
@@ -43,8 +43,8 @@ def add_robot_argument(parser: argparse.ArgumentParser) -> None:
     """``--robot NAME|PATH.yaml`` (default: the robot of a ``sim:`` port, else nicu)."""
     parser.add_argument(
         "--robot",
-        help="robot name (nicu, suralp, planar5) or a robot YAML (default: the robot of a "
-        f"sim: --port, else {DEFAULT_ROBOT})",
+        help=f"robot name ({', '.join(known_robots())}) or a robot YAML (default: the robot "
+        f"of a sim: --port, else {DEFAULT_ROBOT})",
     )
 
 
