@@ -16,6 +16,7 @@ from firmware_config import ROBOTS_DIR
 from hal.control_table import ServoPhysics, control_table, known_models
 from hal.documents import load_document
 from hal.errors import ConfigError
+from hal.register_roles import roles_for
 from hal.units import MOVING_SPEED_MAX
 from urdf import URDF_DIR
 
@@ -277,6 +278,28 @@ def _joint(raw: _JointDocument, path: str, index: int, protocol: float) -> Joint
     )
 
 
+def _check_caps(safety: _SafetyDocument, joints: tuple[JointConfig, ...], path: str) -> None:
+    """The speed and torque caps fit the registers that carry them on every joint's model."""
+    for field_name, value in (
+        ("moving_speed", safety.moving_speed),
+        ("serial_moving_speed", safety.serial_moving_speed),
+        ("torque_limit", safety.torque_limit),
+    ):
+        for index, joint in enumerate(joints):
+            table = control_table(joint.model)
+            roles = roles_for(table)
+            name = roles.torque_cap if field_name == "torque_limit" else roles.speed_cap
+            low, high = table[name].valid_range or (0, 0)
+            if field_name != "torque_limit" and roles.sign_magnitude:
+                high = min(high, MOVING_SPEED_MAX)  # joint mode: the magnitude bits
+            if not max(low, 0) <= value <= high:
+                raise ConfigError(
+                    path,
+                    f"safety.{field_name}",
+                    f"{value} is outside {name} 0..{high} of {joint.model} (joints[{index}])",
+                )
+
+
 def _safety(raw: _SafetyDocument) -> SafetyConfig:
     return SafetyConfig(
         max_step=math.radians(raw.max_step_deg),
@@ -331,6 +354,7 @@ def load_robot(name_or_path: str | Path) -> RobotConfig:
                     f"eeprom.{name}",
                     f"{joint.model} (joints[{index}]) has no writable register {name!r}",
                 )
+    _check_caps(document.safety, joints, text)
     beside = path.parent / document.urdf
     urdf_path = beside if beside.is_file() else URDF_DIR / document.urdf
     if not urdf_path.is_file():

@@ -79,3 +79,26 @@ def test_a_robot_config_must_speak_its_servos_protocol(tmp_path: Path) -> None:
     path.write_text(yaml.safe_dump(document), encoding="utf-8")
     with pytest.raises(ConfigError, match=r"speaks Protocol 2, the robot's bus\.protocol is 1"):
         load_robot(path)
+
+
+@pytest.mark.parametrize(
+    ("robot", "edit", "field", "expected"),
+    [
+        ("omx", lambda d: d["eeprom"].update(max_torque=1023), "eeprom.max_torque", "no writable"),
+        ("nicu", lambda d: d["eeprom"].update(pwm_limit=885), "eeprom.pwm_limit", "no writable"),
+        ("omx", lambda d: d["safety"].update(torque_limit=1023), "safety.torque_limit", "goal_pwm"),
+        ("nicu", lambda d: d["safety"].update(moving_speed=1500), "safety.moving_speed", "0..1023"),
+    ],
+)
+def test_settings_use_the_registers_of_the_robots_protocol(
+    tmp_path: Path, robot: str, edit, field: str, expected: str
+) -> None:
+    document = yaml.safe_load(robot_config_path(robot).read_text(encoding="utf-8"))
+    document["urdf"] = str(load_robot(robot).urdf_path)
+    edit(document)
+    path = tmp_path / "robot.yaml"
+    path.write_text(yaml.safe_dump(document), encoding="utf-8")
+    with pytest.raises(ConfigError) as caught:
+        load_robot(path)
+    assert caught.value.field == field
+    assert expected in caught.value.problem
