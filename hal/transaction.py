@@ -143,7 +143,7 @@ class Transactions:
         return int(self._port.getBaudRate())
 
     def _describe(self, servo_id: int) -> str:
-        protocol = f", Protocol {self.protocol:g}" if self.protocol != 1.0 else ""
+        protocol = f", Protocol {self.protocol:.1f}" if self.protocol != 1.0 else ""
         return f"servo {servo_id} at {self.baudrate} bps{protocol} on {self.port_name}"
 
     def _attempts(self, what: str, servo_id: int, attempt: Callable[[], _T], tries: int) -> _T:

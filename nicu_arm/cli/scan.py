@@ -42,7 +42,7 @@ def format_hits(hits: list[ScanHit]) -> str:
         firmware = "?" if hit.firmware is None else str(hit.firmware)
         lines.append(
             f"{hit.servo_id:>3}  {hit.model or 'unknown':<10} {hit.model_number:>9}  "
-            f"{firmware:>8}  {hit.baudrate:>10}  {hit.protocol:g}"
+            f"{firmware:>8}  {hit.baudrate:>10}  {hit.protocol:.1f}"
         )
     return "\n".join(lines)
 
@@ -119,7 +119,7 @@ def run(args: argparse.Namespace) -> int:
         print(
             f"no servo answered on {port} (IDs {ids[0]}..{ids[-1]}, "
             f"{', '.join(map(str, rates))} bps, Protocol "
-            f"{' and '.join(f'{p:g}' for p in protocols)}): check power, cabling and the adapter",
+            f"{' and '.join(f'{p:.1f}' for p in protocols)}): check power, cabling and the adapter",
             file=sys.stderr,
         )
         return 1

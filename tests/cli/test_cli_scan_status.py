@@ -23,8 +23,8 @@ def table_rows(text: str) -> list[list[str]]:
 @pytest.mark.parametrize(
     ("robot", "models", "numbers", "protocol"),
     [
-        ("nicu", ("MX-64", "MX-28"), (310, 29), "1"),
-        ("nicu-mx2", ("MX-64(2.0)", "MX-28(2.0)"), (311, 30), "2"),
+        ("nicu", ("MX-64", "MX-28"), (310, 29), "1.0"),
+        ("nicu-mx2", ("MX-64(2.0)", "MX-28(2.0)"), (311, 30), "2.0"),
     ],
 )
 def test_scan_finds_the_six_servos_at_1_mbps_only(

@@ -62,7 +62,7 @@ def test_a_client_that_never_reads_does_not_wedge_the_bus(two_rates: PtyServer) 
     fresh.closePort()
 
 
-@pytest.mark.parametrize(("robot", "protocol"), [("nicu", "1"), ("nicu-mx2", "2")])
+@pytest.mark.parametrize(("robot", "protocol"), [("nicu", "1.0"), ("nicu-mx2", "2.0")])
 def test_scan_over_the_pty_lists_each_servo_once(
     robot: str, protocol: str, capsys: pytest.CaptureFixture[str]
 ) -> None:
