@@ -41,7 +41,7 @@ from __future__ import annotations
 import logging
 from collections.abc import Mapping, Sequence
 
-from dynamixel_sdk import GroupBulkRead, GroupSyncWrite, PortHandler
+from dynamixel_sdk import GroupSyncWrite, PortHandler
 
 from hal.baud import SUPPORTED_BAUDRATES
 from hal.control_table import ControlTable
@@ -149,7 +149,7 @@ class Bus(Transactions):
         ``tries`` overrides the bus's retry count (``scan`` uses 1).
         """
         check_unicast(servo_id, "ping")
-        ping_data = 3 if self.protocol == 2.0 else 0  # model number (2 bytes) and firmware
+        ping_data = self._wire.ping_data_length
         try:
             reply = self._request(
                 servo_id, PING, [], tries=tries, reply_length=ping_data, raise_errors=False
@@ -243,7 +243,7 @@ class Bus(Transactions):
         """FACTORY_RESET one servo: EEPROM to factory values (ID 1, 57600 bps, Status Return
         Level 2; on 2.0 the option that resets everything). Not retried."""
         check_unicast(servo_id, "factory reset")
-        params = [0xFF] if self.protocol == 2.0 else []
+        params = self._wire.factory_reset_params
         self._request(servo_id, FACTORY_RESET, params, tries=1)
         self._unanswered_writes.discard(servo_id)
 
@@ -311,10 +311,10 @@ class Bus(Transactions):
         for servo_id in spans:
             check_unicast(servo_id, "bulk read")
         first_id = next(iter(spans))
-        what = self._group_read_name(spans)
+        what = self._wire.group_read_name(spans)
 
         def attempt() -> dict[int, StatusReply]:
-            self._check_result(what, self._send_group_read(spans))
+            self._check_result(what, self._wire.send_group_read(self._port, spans))
             return {sid: self._receive(sid, length) for sid, (_, length) in spans.items()}
 
         replies = self._attempts(what, first_id, attempt, self.retries)
@@ -333,24 +333,6 @@ class Bus(Transactions):
                 for name, offset, end, signed in fields
             }
         return values
-
-    def _group_read_name(self, spans: Mapping[int, tuple[int, int]]) -> str:
-        same = len(set(spans.values())) == 1
-        return "SYNC_READ" if self.protocol == 2.0 and same else "BULK_READ"
-
-    def _send_group_read(self, spans: Mapping[int, tuple[int, int]]) -> int:
-        """Send the group read of ``spans`` (``{id: (address, length)}``); the SDK's result."""
-        port, ph = self._port, self._ph
-        if self.protocol == 2.0 and self._group_read_name(spans) == "SYNC_READ":
-            (address, length), ids = next(iter(spans.values())), list(spans)
-            return int(ph.syncReadTx(port, address, length, ids, len(ids), False))
-        group = GroupBulkRead(port, ph)
-        for servo_id, (start, length) in spans.items():
-            group.addParam(servo_id, start, length)
-        group.makeParam()
-        if self.protocol == 2.0:
-            return int(ph.bulkReadTx(port, group.param, 5 * len(spans), False))
-        return int(ph.bulkReadTx(port, group.param, 3 * len(spans)))
 
 
 def check_unicast(servo_id: int, what: str) -> None:

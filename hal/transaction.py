@@ -252,10 +252,7 @@ class Transactions:
         """
         wire = self._wire
         while True:
-            if wire.protocol == 2.0:
-                rxpacket, result = self._ph.rxPacket(self._port, False)
-            else:
-                rxpacket, result = self._ph.rxPacket(self._port)
+            rxpacket, result = wire.receive(self._port)
             if result != COMM_SUCCESS:
                 raise RetryableError(result, rxpacket, servo_id=servo_id)
             if wire.sender(rxpacket) == servo_id:

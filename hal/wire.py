@@ -18,10 +18,15 @@ Hardware Error Status (:data:`HARDWARE_ERROR_STATUS_ADDRESS`, the same on every 
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
-from dynamixel_sdk import PacketHandler, Protocol1PacketHandler, Protocol2PacketHandler
+from dynamixel_sdk import (
+    GroupBulkRead,
+    PacketHandler,
+    Protocol1PacketHandler,
+    Protocol2PacketHandler,
+)
 
 from hal import protocol1, protocol2
 from hal.errors import (
@@ -94,6 +99,10 @@ class Wire:
     instruction_names: dict[int, str]
     firmware_address: int
     """Address of Firmware Version."""
+    ping_data_length: int
+    """Data bytes in a PING's status packet."""
+    factory_reset_params: tuple[int, ...]
+    """FACTORY_RESET's parameters: reset everything."""
 
     def __init__(self) -> None:
         self.handler: PacketHandler = self._make_handler()
@@ -114,6 +123,10 @@ class Wire:
     def write_params(self, address: int, data: bytes) -> list[int]:
         raise NotImplementedError
 
+    def receive(self, port: Any) -> tuple[list[int], int]:
+        """The next status packet on ``port`` and the SDK's result (the handler's rxPacket)."""
+        raise NotImplementedError
+
     def sender(self, rxpacket: Sequence[int]) -> int:
         """The ID of a status packet."""
         raise NotImplementedError
@@ -130,6 +143,21 @@ class Wire:
         """Whether the error byte's cause is in Hardware Error Status (the 2.0 alert alone)."""
         return False
 
+    def group_read_name(self, spans: Mapping[int, tuple[int, int]]) -> str:
+        """The instruction a group read of ``spans`` (``{id: (address, length)}``) uses."""
+        return "BULK_READ"
+
+    def send_group_read(self, port: Any, spans: Mapping[int, tuple[int, int]]) -> int:
+        """Send the group read of ``spans`` in request order; the SDK's result."""
+        raise NotImplementedError
+
+    def _bulk_read_param(self, port: Any, spans: Mapping[int, tuple[int, int]]) -> list[int]:
+        group = GroupBulkRead(port, self.handler)
+        for servo_id, (start, length) in spans.items():
+            group.addParam(servo_id, start, length)
+        group.makeParam()
+        return list(group.param)
+
     def servo_error(
         self, servo_id: int, error: int, context: str, hardware_status: int | None = None
     ) -> ServoError:
@@ -143,6 +171,14 @@ class Protocol1Wire(Wire):
     protocol = 1.0
     instruction_names = protocol1.INSTRUCTION_NAMES
     firmware_address = 2
+    ping_data_length = 0
+    factory_reset_params: tuple[int, ...] = ()
+
+    def send_group_read(self, port: Any, spans: Mapping[int, tuple[int, int]]) -> int:
+        # GroupBulkRead.txPacket of dynamixel-sdk 4.1.0 passes bulkReadTx a fourth argument
+        # (TypeError on 1.0): send its parameters with the 3-argument call instead
+        param = self._bulk_read_param(port, spans)
+        return int(self.handler.bulkReadTx(port, param, 3 * len(spans)))
 
     def _make_handler(self) -> Any:
         return Protocol1PacketHandler()
@@ -154,6 +190,10 @@ class Protocol1Wire(Wire):
 
     def read_params(self, address: int, length: int) -> list[int]:
         return [address, length]
+
+    def receive(self, port: Any) -> tuple[list[int], int]:
+        rxpacket, result = self.handler.rxPacket(port)
+        return rxpacket, int(result)
 
     def write_params(self, address: int, data: bytes) -> list[int]:
         return [address, *data]
@@ -185,6 +225,18 @@ class Protocol2Wire(Wire):
     protocol = 2.0
     instruction_names = protocol2.INSTRUCTION_NAMES
     firmware_address = 6
+    ping_data_length = 3  # model number (2 bytes) and firmware
+    factory_reset_params = (0xFF,)
+
+    def group_read_name(self, spans: Mapping[int, tuple[int, int]]) -> str:
+        return "SYNC_READ" if len(set(spans.values())) == 1 else "BULK_READ"
+
+    def send_group_read(self, port: Any, spans: Mapping[int, tuple[int, int]]) -> int:
+        if self.group_read_name(spans) == "SYNC_READ":
+            (address, length), ids = next(iter(spans.values())), list(spans)
+            return int(self.handler.syncReadTx(port, address, length, ids, len(ids), False))
+        param = self._bulk_read_param(port, spans)
+        return int(self.handler.bulkReadTx(port, param, 5 * len(spans), False))
 
     def _make_handler(self) -> Any:
         return StuffingProtocol2PacketHandler()
@@ -197,6 +249,10 @@ class Protocol2Wire(Wire):
 
     def read_params(self, address: int, length: int) -> list[int]:
         return [*_word(address), *_word(length)]
+
+    def receive(self, port: Any) -> tuple[list[int], int]:
+        rxpacket, result = self.handler.rxPacket(port, False)  # False: not a fast read
+        return rxpacket, int(result)
 
     def write_params(self, address: int, data: bytes) -> list[int]:
         return [*_word(address), *data]
