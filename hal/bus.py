@@ -81,21 +81,43 @@ class Bus(Transactions):
     """
 
     def __init__(
-        self, port: PortHandler, baudrate: int, *, retries: int = 3, protocol: float = 1.0
+        self,
+        port: PortHandler,
+        baudrate: int,
+        *,
+        retries: int = 3,
+        protocol: float = 1.0,
+        fast_sync_read: bool = False,
     ) -> None:
         super().__init__(port, retries=retries, protocol=protocol)
+        if fast_sync_read and protocol != 2.0:
+            raise ValueError("FAST_SYNC_READ is a Protocol 2.0 instruction")
+        self.fast_sync_read = fast_sync_read
+        """Group reads that would be SYNC_READ are FAST_SYNC_READ (opt-in: the servos need
+        recent firmware)."""
         with self._lock:
             if not port.is_open or port.getBaudRate() != baudrate:
                 self._set_baudrate(baudrate)
 
     @classmethod
-    def open(cls, port: str, baudrate: int, *, retries: int = 3, protocol: float = 1.0) -> Bus:
+    def open(
+        cls,
+        port: str,
+        baudrate: int,
+        *,
+        retries: int = 3,
+        protocol: float = 1.0,
+        fast_sync_read: bool = False,
+    ) -> Bus:
         """Open the port string ``port`` at ``baudrate`` bps: a device path such as
         ``/dev/ttyUSB0``, or a registered scheme such as ``sim:nicu`` (:mod:`hal.ports`).
 
         Raises :class:`~hal.errors.NotConnectedError` saying what is wrong if it cannot be opened.
         """
-        return cls(open_port(port, baudrate), baudrate, retries=retries, protocol=protocol)
+        opened = open_port(port, baudrate)
+        return cls(
+            opened, baudrate, retries=retries, protocol=protocol, fast_sync_read=fast_sync_read
+        )
 
     # -- port --------------------------------------------------------------------------------
 
@@ -301,8 +323,9 @@ class Bus(Transactions):
 
         Each servo is asked for the smallest block spanning its names in its own table (models
         need not agree on addresses). Protocol 1.0 sends BULK_READ; 2.0 sends SYNC_READ when
-        every block is the same, else BULK_READ. Servos answer in request order; each reply is
-        checked for its length. A non-zero error byte raises the servo's error.
+        every block is the same (FAST_SYNC_READ with :attr:`fast_sync_read`), else BULK_READ.
+        Servos answer in request order; each reply is checked for its length. A non-zero error
+        byte raises the servo's error.
         """
         if not requests:
             return {}
@@ -312,9 +335,14 @@ class Bus(Transactions):
             check_unicast(servo_id, "bulk read")
         first_id = next(iter(spans))
         what = self._wire.group_read_name(spans)
+        fast = self.fast_sync_read and what == "SYNC_READ"
+        if fast:
+            what = "FAST_SYNC_READ"
 
         def attempt() -> dict[int, StatusReply]:
-            self._check_result(what, self._wire.send_group_read(self._port, spans))
+            self._check_result(what, self._wire.send_group_read(self._port, spans, fast=fast))
+            if fast:
+                return self._receive_fast(list(spans), next(iter(spans.values()))[1])
             return {sid: self._receive(sid, length) for sid, (_, length) in spans.items()}
 
         replies = self._attempts(what, first_id, attempt, self.retries)

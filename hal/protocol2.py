@@ -66,8 +66,10 @@ __all__ = [
     "bulk_read_entries",
     "bulk_write_entries",
     "crc16",
+    "encode_fast_status",
     "encode_instruction",
     "encode_status",
+    "fast_status_segments",
     "stuff",
     "sync_read_request",
     "sync_write_entries",
@@ -201,6 +203,40 @@ def encode_status(servo_id: int, error: int, params: bytes = b"") -> bytes:
     if not 0 <= error <= 0xFF:
         raise ValueError(f"error byte must be 0..255, got {error}")
     return _encode(servo_id, STATUS, bytes((error,)) + bytes(params))
+
+
+def encode_fast_status(
+    segments: list[tuple[int, int, bytes]], data_length: int, count: int
+) -> bytes:
+    """The one status packet that answers a FAST_SYNC_READ of ``count`` servos.
+
+    ``FF FF FD 00 FE LEN_L LEN_H 55`` then, per servo in request order, ``ERR ID DATA CRC_L
+    CRC_H``, each CRC over every byte before it; the last one is the packet's CRC. LEN is set for
+    ``count`` servos of ``data_length`` bytes: with fewer ``segments`` (a servo that did not
+    answer ends the chain) the packet is truncated, as on a real bus. Not stuffed (the SDK reads
+    fast replies unstuffed).
+    """
+    length = 1 + count * (data_length + 4)
+    packet = bytearray(HEADER + bytes((BROADCAST_ID, length & 0xFF, length >> 8, STATUS)))
+    for servo_id, error, data in segments:
+        packet += bytes((error, servo_id)) + data
+        crc = crc16(bytes(packet))
+        packet += bytes((crc & 0xFF, crc >> 8))
+    return bytes(packet)
+
+
+def fast_status_segments(
+    params: bytes | list[int], data_length: int, count: int
+) -> list[tuple[int, int, bytes]] | None:
+    """The ``(ID, error, data)`` of each servo in a fast status packet's parameters (from the
+    first ERR on), or None if they are not ``count`` segments of ``data_length`` bytes."""
+    step = data_length + 4
+    if len(params) != count * step:
+        return None
+    return [
+        (params[i + 1], params[i], bytes(params[i + 2 : i + 2 + data_length]))
+        for i in range(0, count * step, step)
+    ]
 
 
 # -- group instructions ---------------------------------------------------------------------------

@@ -285,6 +285,23 @@ class Transactions:
                 logger.info("reading Hardware Error Status of servo %d: %s", servo_id, failure)
         return self._wire.servo_error(servo_id, error, what, hardware_status)
 
+    def _receive_fast(self, ids: list[int], length: int) -> dict[int, StatusReply]:
+        """The one fast status packet answering a FAST_SYNC_READ of ``ids`` (``length`` data
+        bytes each), split per servo; each segment's ID and length checked. Lock held."""
+        rxpacket, result = self._wire.receive_fast(self._port)
+        if result != COMM_SUCCESS:  # name the first servo whose block did not arrive whole
+            arrived = max(len(rxpacket or []) - 8, 0) // (length + 4)
+            raise RetryableError(result, rxpacket, servo_id=ids[min(arrived, len(ids) - 1)])
+        segments = self._wire.fast_segments(rxpacket, length, len(ids))
+        if segments is None or [servo_id for servo_id, _, _ in segments] != ids:
+            raise RetryableError(
+                COMM_RX_CORRUPT,
+                rxpacket,
+                detail=f"a fast status packet that is not {len(ids)} blocks of {length} bytes",
+                servo_id=ids[0],
+            )
+        return {servo_id: StatusReply(data, error) for servo_id, error, data in segments}
+
     def _request(
         self,
         servo_id: int,

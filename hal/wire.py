@@ -147,9 +147,22 @@ class Wire:
         """The instruction a group read of ``spans`` (``{id: (address, length)}``) uses."""
         return "BULK_READ"
 
-    def send_group_read(self, port: Any, spans: Mapping[int, tuple[int, int]]) -> int:
-        """Send the group read of ``spans`` in request order; the SDK's result."""
+    def send_group_read(
+        self, port: Any, spans: Mapping[int, tuple[int, int]], *, fast: bool = False
+    ) -> int:
+        """Send the group read of ``spans`` in request order; the SDK's result. ``fast``: a
+        FAST_SYNC_READ (Protocol 2.0, when :meth:`group_read_name` is SYNC_READ)."""
         raise NotImplementedError
+
+    def receive_fast(self, port: Any) -> tuple[list[int], int]:
+        """The fast status packet answering a FAST_SYNC_READ, and the SDK's result."""
+        raise ValueError(f"Protocol {self.protocol:.1f} has no fast reads")
+
+    def fast_segments(
+        self, rxpacket: Sequence[int], length: int, count: int
+    ) -> list[tuple[int, int, bytes]] | None:
+        """``(ID, error, data)`` per servo of a fast status packet, or None if malformed."""
+        raise ValueError(f"Protocol {self.protocol:.1f} has no fast reads")
 
     def _bulk_read_param(self, port: Any, spans: Mapping[int, tuple[int, int]]) -> list[int]:
         group = GroupBulkRead(port, self.handler)
@@ -174,7 +187,9 @@ class Protocol1Wire(Wire):
     ping_data_length = 0
     factory_reset_params: tuple[int, ...] = ()
 
-    def send_group_read(self, port: Any, spans: Mapping[int, tuple[int, int]]) -> int:
+    def send_group_read(
+        self, port: Any, spans: Mapping[int, tuple[int, int]], *, fast: bool = False
+    ) -> int:
         # GroupBulkRead.txPacket of dynamixel-sdk 4.1.0 passes bulkReadTx a fourth argument
         # (TypeError on 1.0): send its parameters with the 3-argument call instead
         param = self._bulk_read_param(port, spans)
@@ -231,10 +246,12 @@ class Protocol2Wire(Wire):
     def group_read_name(self, spans: Mapping[int, tuple[int, int]]) -> str:
         return "SYNC_READ" if len(set(spans.values())) == 1 else "BULK_READ"
 
-    def send_group_read(self, port: Any, spans: Mapping[int, tuple[int, int]]) -> int:
+    def send_group_read(
+        self, port: Any, spans: Mapping[int, tuple[int, int]], *, fast: bool = False
+    ) -> int:
         if self.group_read_name(spans) == "SYNC_READ":
             (address, length), ids = next(iter(spans.values())), list(spans)
-            return int(self.handler.syncReadTx(port, address, length, ids, len(ids), False))
+            return int(self.handler.syncReadTx(port, address, length, ids, len(ids), fast))
         param = self._bulk_read_param(port, spans)
         return int(self.handler.bulkReadTx(port, param, 5 * len(spans), False))
 
@@ -272,6 +289,17 @@ class Protocol2Wire(Wire):
 
     def needs_hardware_status(self, error: int) -> bool:
         return error == protocol2.ALERT_BIT
+
+    def receive_fast(self, port: Any) -> tuple[list[int], int]:
+        rxpacket, result = self.handler.rxPacket(port, True)  # True: one packet, unstuffed
+        return rxpacket, int(result)
+
+    def fast_segments(
+        self, rxpacket: Sequence[int], length: int, count: int
+    ) -> list[tuple[int, int, bytes]] | None:
+        if len(rxpacket) < 8 or rxpacket[4] != protocol2.BROADCAST_ID:
+            return None
+        return protocol2.fast_status_segments(list(rxpacket[8:]), length, count)
 
     def servo_error(
         self, servo_id: int, error: int, context: str, hardware_status: int | None = None

@@ -196,7 +196,12 @@ def open_session(
     """
     if sensor == "world" and not is_sim_port(port):
         raise UsageError(f"--sensor world needs the simulator, not --port {port}")
-    with Bus.open(port, robot.bus.baudrate, protocol=robot.bus.protocol) as bus:
+    with Bus.open(
+        port,
+        robot.bus.baudrate,
+        protocol=robot.bus.protocol,
+        fast_sync_read=robot.bus.fast_sync_read,
+    ) as bus:
         backend = backend_for(robot, bus)
         calibration, path = backend.calibration(bus, calibration_file)
         if calibration.backend != backend.name:

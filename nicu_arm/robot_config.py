@@ -83,11 +83,14 @@ class JointConfig:
 
 @dataclass(frozen=True)
 class BusConfig:
-    """Bus settings: ``baudrate`` in bps, ``return_delay_time`` in 2 µs register units."""
+    """Bus settings: ``baudrate`` in bps, ``return_delay_time`` in 2 µs register units;
+    ``fast_sync_read`` (Protocol 2.0 only, opt-in: servos with recent firmware) makes the arm's
+    group reads FAST_SYNC_READ."""
 
     protocol: float
     baudrate: int
     return_delay_time: int
+    fast_sync_read: bool = False
 
 
 @dataclass(frozen=True)
@@ -339,6 +342,8 @@ def load_robot(name_or_path: str | Path) -> RobotConfig:
     if not document.joints:
         raise ConfigError(text, "joints", "expected at least one joint")
     protocol = document.bus.protocol
+    if document.bus.fast_sync_read and protocol != 2.0:
+        raise ConfigError(text, "bus.fast_sync_read", "FAST_SYNC_READ needs bus.protocol 2.0")
     joints = tuple(_joint(raw, text, i, protocol) for i, raw in enumerate(document.joints))
     for field_name in ("name", "servo_id", "urdf_joint"):
         values = [getattr(j, field_name) for j in joints]

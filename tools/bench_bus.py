@@ -1,7 +1,8 @@
 """Bus throughput for one control cycle: SYNC_WRITE of the goals + a group read of the positions.
 
 Protocol 1.0 (``nicu``): SYNC_WRITE of 6 two-byte goals + BULK_READ of 6 positions. Protocol 2.0
-(``nicu-mx2``, ``omx``): SYNC_WRITE of four-byte goals + SYNC_READ of four-byte positions. Runs the
+(``nicu-mx2``, ``omx``): SYNC_WRITE of four-byte goals + SYNC_READ of four-byte positions, and
+again with FAST_SYNC_READ (one status packet for all servos). Runs the
 cycle through hal.bus and the real dynamixel_sdk against the robot's virtual bus, in-process
 (``sim:ROBOT``) and over a pseudo-terminal with the SDK's own serial PortHandler. Prints cycles
 and transactions per second beside the wire-time limit (every byte of the request and reply
@@ -27,12 +28,15 @@ TRANSACTIONS_PER_CYCLE = 2  # one SYNC_WRITE, one BULK_READ
 BITS_PER_BYTE = 10
 
 
-def cycle_bytes(servos: int, protocol: float = 1.0) -> dict[str, int]:
-    """Bytes on the wire of one cycle (the protocol's packet layouts, no stuffing needed)."""
+def cycle_bytes(servos: int, protocol: float = 1.0, fast: bool = False) -> dict[str, int]:
+    """Bytes on the wire of one cycle (the protocol's packet layouts, no stuffing needed);
+    ``fast``: FAST_SYNC_READ's one status packet instead of one per servo."""
     if protocol == 2.0:  # FF FF FD 00 ID LEN_L LEN_H INST ... CRC_L CRC_H; 4-byte positions
         sync_write = 7 + 1 + 4 + servos * (1 + 4) + 2  # addr 2, len 2, [id data..]
         read_request = 7 + 1 + 4 + servos + 2  # addr 2, len 2, ids
-        replies = servos * (7 + 1 + 1 + 4 + 2)  # INST 0x55, ERR, data
+        one_packet = 7 + 1 + servos * (1 + 1 + 4 + 2)  # header, 0x55, [ERR ID data CRC]..
+        per_servo = servos * (7 + 1 + 1 + 4 + 2)  # header, 0x55, ERR, data, CRC each
+        replies = one_packet if fast else per_servo
         return {"sync_write": sync_write, "read_request": read_request, "replies": replies}
     sync_write = 2 + 1 + 1 + 1 + 2 + servos * (1 + 2) + 1  # FF FF ID LEN INST addr L .. CHK
     read_request = 2 + 1 + 1 + 1 + 1 + 3 * servos + 1  # FF FF ID LEN INST 00 [L id addr].. CHK
@@ -66,11 +70,11 @@ def measure(cycle: Callable[[int], None], cycles: int) -> float:
     return cycles / (time.perf_counter() - start)
 
 
-def bench_in_process(robot: RobotConfig, cycles: int) -> tuple[float, float]:
+def bench_in_process(robot: RobotConfig, cycles: int, fast: bool = False) -> tuple[float, float]:
     """(cycles/s wall time, simulated seconds per cycle) on the in-process virtual port."""
     virtual = build_kinematic_bus(robot)
     port = open_virtual_port(virtual, robot.bus.baudrate)
-    bus = Bus(port, robot.bus.baudrate, protocol=robot.bus.protocol)
+    bus = Bus(port, robot.bus.baudrate, protocol=robot.bus.protocol, fast_sync_read=fast)
     cycle = make_cycle(bus, robot)
     rate = measure(cycle, cycles)
     before = virtual.now
@@ -78,7 +82,7 @@ def bench_in_process(robot: RobotConfig, cycles: int) -> tuple[float, float]:
     return rate, virtual.now - before
 
 
-def bench_pty(robot: RobotConfig, cycles: int) -> float | None:
+def bench_pty(robot: RobotConfig, cycles: int, fast: bool = False) -> float | None:
     """Cycles/s over a pseudo-terminal, or None when there is no PtyServer."""
     try:
         from hal.virtual.pty_server import PtyServer
@@ -87,7 +91,9 @@ def bench_pty(robot: RobotConfig, cycles: int) -> float | None:
     server = PtyServer(build_kinematic_bus(robot), baudrate=robot.bus.baudrate)
     server.start()
     try:
-        bus = Bus.open(server.path, robot.bus.baudrate, protocol=robot.bus.protocol)
+        bus = Bus.open(
+            server.path, robot.bus.baudrate, protocol=robot.bus.protocol, fast_sync_read=fast
+        )
         try:
             return measure(make_cycle(bus, robot), cycles)
         finally:
@@ -96,17 +102,18 @@ def bench_pty(robot: RobotConfig, cycles: int) -> float | None:
         server.stop()
 
 
-def report(robot: RobotConfig, cycles: int) -> None:
-    """Print the figures of one robot's control cycle."""
+def report(robot: RobotConfig, cycles: int, fast: bool = False) -> None:
+    """Print the figures of one robot's control cycle (``fast``: with FAST_SYNC_READ)."""
     baud = robot.bus.baudrate
     protocol = robot.bus.protocol
-    sizes = cycle_bytes(len(robot.joints), protocol)
+    sizes = cycle_bytes(len(robot.joints), protocol, fast)
     total = sum(sizes.values())
     wire_s = total * BITS_PER_BYTE / baud
-    group_read = "bulk read" if protocol == 1.0 else "sync read"
+    group_read = "bulk read" if protocol == 1.0 else "fast sync read" if fast else "sync read"
     print(
-        f"robot {robot.name}: {len(robot.joints)} servos at {baud} bps, Protocol {protocol:.1f}, "
-        f"Return Delay Time {robot.bus.return_delay_time} (x 2 us)"
+        f"robot {robot.name}: {len(robot.joints)} servos at {baud} bps, Protocol {protocol:.1f}"
+        f"{', FAST_SYNC_READ' if fast else ''}, Return Delay Time {robot.bus.return_delay_time}"
+        " (x 2 us)"
     )
     print(
         f"bytes per cycle: {sizes['sync_write']} sync write + {sizes['read_request']} "
@@ -122,9 +129,9 @@ def report(robot: RobotConfig, cycles: int) -> None:
         )
 
     row("wire-time limit", 1 / wire_s)
-    in_process, simulated = bench_in_process(robot, cycles)
+    in_process, simulated = bench_in_process(robot, cycles, fast)
     row(f"in-process (sim:{robot.name})", in_process)
-    pty = bench_pty(robot, cycles)
+    pty = bench_pty(robot, cycles, fast)
     if pty is None:
         print("pseudo-terminal: hal.virtual.pty_server.PtyServer not available")
     else:
@@ -143,7 +150,10 @@ def main() -> None:
     parser.add_argument("--cycles", type=int, default=2000)
     args = parser.parse_args()
     for name in args.robots:
-        report(load_robot(name), args.cycles)
+        robot = load_robot(name)
+        report(robot, args.cycles)
+        if robot.bus.protocol == 2.0:
+            report(robot, args.cycles, fast=True)
 
 
 if __name__ == "__main__":

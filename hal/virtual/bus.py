@@ -11,9 +11,11 @@ Timing model (all in simulated seconds, :attr:`VirtualBus.now`):
   that protocol's parser and lets each servo's dispatch answer.
 - Broadcast reads (1.0 BULK_READ; 2.0 SYNC_READ and BULK_READ): the listed servos answer in
   request order (a repeated ID once), each its Return Delay after the previous reply's last
-  byte. Like the firmware, which waits to see the previous servo's status packet, the chain stops
-  at the first listed servo that does not answer. A 2.0 broadcast PING is answered by every
-  servo, in ID order, each its Return Delay after the previous reply.
+  byte. Like the firmware, which waits to see the previous servo's status packet, the chain
+  stops at the first listed servo that does not answer. A 2.0 FAST_SYNC_READ is answered by one
+  fast status packet of the listed servos' blocks, truncated at the first servo that does not
+  answer. A 2.0 broadcast PING is answered by every servo, in ID order, each its Return Delay
+  after the previous reply.
 - Servos see only bytes sent at their own baud rate (within 3 %); other bytes are lost to them.
 - The :class:`~hal.virtual.joint_model.World` and the servos' firmware follow the clock lazily:
   bytes on the wire and the port waiting for them only move :attr:`VirtualBus.now`; the World,
@@ -52,6 +54,7 @@ from hal.packet_stream import InstructionPacket, PacketStream, ParsedPacket
 from hal.protocol1 import BROADCAST_ID
 from hal.virtual import protocol1_dispatch, protocol2_dispatch
 from hal.virtual.joint_model import World
+from hal.virtual.reply_order import ReplyOrder
 from hal.virtual.servo import VirtualServo
 
 __all__ = ["BITS_PER_BYTE", "ReplyFilter", "ScheduledReply", "VirtualBus", "byte_time"]
@@ -161,8 +164,8 @@ class VirtualBus:
         self._incoming: deque[_InFlight] = deque()  # in arrival order, see _queue
         self._timers: list[tuple[float, int, Callable[[], None]]] = []  # heap: (due s, n, action)
         self._timer_count = itertools.count()
-        # broadcast read parameters -> (IDs in answer order or None: all by ID, stop at a gap)
-        self._orders: dict[tuple[int, bytes], tuple[list[int] | None, bool] | None] = {}
+        # broadcast reads' parameters -> who answers, in what order
+        self._orders: dict[tuple[int, bytes], ReplyOrder | None] = {}
         if world is not None and hasattr(world, "before_access"):
             world.before_access = self._sync
 
@@ -336,7 +339,10 @@ class VirtualBus:
             self._orders[key] = order
         if order is None:
             return
-        ids, stop_at_gap = order
+        ids, stop_at_gap, fast_length = order
+        if fast_length is not None and ids:
+            self._schedule_fast_reply(ids, fast_length, replies)
+            return
         moment = self._now
         for servo_id in sorted(replies) if ids is None else ids:
             if servo_id not in replies:
@@ -345,6 +351,23 @@ class VirtualBus:
                 continue
             servo, servo_baud, reply = replies[servo_id]
             moment = self._schedule(servo_id, reply, moment + servo.return_delay, servo_baud)
+
+    def _schedule_fast_reply(
+        self, ids: list[int], data_length: int, replies: dict[int, tuple[VirtualServo, int, bytes]]
+    ) -> None:
+        """One fast status packet of the listed servos' answers, up to the first missing one,
+        starting the first servo's Return Delay from now at its baud rate."""
+        segments = []
+        for servo_id in ids:
+            if servo_id not in replies:
+                break
+            status = protocol2.InstructionParser().feed(replies[servo_id][2])[0].packet
+            segments.append((servo_id, status.params[0], status.params[1:]))
+        if not segments:
+            return
+        first, baudrate, _ = replies[ids[0]]
+        packet = protocol2.encode_fast_status(segments, data_length, len(ids))
+        self._schedule(BROADCAST_ID, packet, self._now + first.return_delay, baudrate)
 
     def _schedule(self, servo_id: int, data: bytes, start: float, baudrate: int) -> float:
         """Queue a reply; returns when its last byte would arrive (before any filter)."""

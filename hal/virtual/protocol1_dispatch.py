@@ -53,6 +53,7 @@ from hal.protocol1 import (
 )
 from hal.virtual.firmware import Firmware
 from hal.virtual.memory import WriteCheck
+from hal.virtual.reply_order import ReplyOrder
 
 __all__ = ["Protocol1Dispatch", "reply_order"]
 
@@ -70,12 +71,12 @@ _WRITE_ERROR_BITS = {
 _INSTRUCTION_ERROR = (InstructionError.bit, b"")
 
 
-def reply_order(packet: InstructionPacket) -> tuple[list[int] | None, bool] | None:
-    """For a broadcast packet that servos answer (BULK_READ): the IDs in answer order and True
-    (the chain stops at the first listed servo that does not answer). None for any other."""
+def reply_order(packet: InstructionPacket) -> ReplyOrder | None:
+    """For a broadcast packet that servos answer (BULK_READ): the IDs in answer order, the chain
+    stopping at the first listed servo that does not answer. None for any other."""
     if packet.instruction != BULK_READ:
         return None
-    return [entry.servo_id for entry in bulk_read_entries(packet.params) or ()], True
+    return ReplyOrder([entry.servo_id for entry in bulk_read_entries(packet.params) or ()], True)
 
 
 class Protocol1Dispatch:

@@ -6,16 +6,19 @@ two parts the Protocol 1.0 dispatch uses) and answers with 2.0 status packets. R
 emulation follows; where the manual leaves a case open the choice is said:
 
 Replies
-    Status Return Level 0 answers PING only, 1 also READ, SYNC_READ and BULK_READ, 2 every
-    instruction. Broadcast (ID 0xFE) instructions are executed and not answered, except PING
-    (every servo answers, the bus puts them in ID order) and SYNC_READ / BULK_READ (each servo
-    named answers with its block, in request order). A WRITE to ID or Baud Rate, FACTORY_RESET
-    and REBOOT take effect after the reply. A servo without power answers nothing.
+    Status Return Level 0 answers PING only, 1 also READ, SYNC_READ, FAST_SYNC_READ and
+    BULK_READ, 2 every instruction. Broadcast (ID 0xFE) instructions are executed and not
+    answered, except PING (every servo answers, the bus puts them in ID order), SYNC_READ /
+    BULK_READ (each servo named answers with its block, in request order) and FAST_SYNC_READ
+    (the named servos' blocks form one fast status packet,
+    :func:`hal.protocol2.encode_fast_status`, which the bus assembles; the segments follow each
+    other without Return Delay). A WRITE to ID or Baud Rate, FACTORY_RESET and REBOOT take
+    effect after the reply. A servo without power answers nothing.
 
 The error field (low 7 bits; the instruction changes nothing when it is set)
     1 result fail: Torque Enable = 1 written while Hardware Error Status is not 0 (a shut-down
-    servo needs a REBOOT first; our choice of code). 2 instruction: an unknown instruction (CLEAR,
-    FAST_SYNC_READ and FAST_BULK_READ included), a parameter block of the wrong shape, ACTION
+    servo needs a REBOOT first; our choice of code). 2 instruction: an unknown instruction (CLEAR
+    and FAST_BULK_READ included), a parameter block of the wrong shape, ACTION
     with nothing registered, a group instruction sent to a single ID, FACTORY_RESET with an
     option other than 0x01, 0x02, 0xFF. 3 CRC: a packet with a bad CRC (or malformed stuffing)
     is not executed; the servo it names answers with this code. 4 data range: a value outside the
@@ -50,6 +53,7 @@ from hal.protocol2 import (
     DATA_LIMIT_ERROR,
     DATA_RANGE_ERROR,
     FACTORY_RESET,
+    FAST_SYNC_READ,
     INSTRUCTION_ERROR,
     PING,
     READ,
@@ -68,6 +72,7 @@ from hal.protocol2 import (
 )
 from hal.virtual.firmware import Firmware
 from hal.virtual.memory import WriteCheck
+from hal.virtual.reply_order import ReplyOrder
 
 __all__ = ["Protocol2Dispatch", "reply_order"]
 
@@ -82,24 +87,28 @@ _WRITE_ERRORS = {
     WriteCheck.ANGLE_LIMIT: DATA_LIMIT_ERROR,
 }
 _INSTRUCTION = (INSTRUCTION_ERROR, b"")
-_BROADCAST_REPLIES = (PING, SYNC_READ, BULK_READ)
-_READS = (READ, SYNC_READ, BULK_READ)
+_BROADCAST_REPLIES = (PING, SYNC_READ, FAST_SYNC_READ, BULK_READ)
+_READS = (READ, SYNC_READ, FAST_SYNC_READ, BULK_READ)
 _RESET_KEEPS = {0xFF: (), 0x01: ("id",), 0x02: ("id", "baud_rate")}
 
 
-def reply_order(packet: InstructionPacket) -> tuple[list[int] | None, bool] | None:
-    """For a broadcast packet that servos answer: the IDs in answer order (None: every servo
-    that answers, by ID) and whether the chain stops at the first listed servo that does not
-    answer (each waits for the previous one's status packet). None for a packet nobody answers.
-    """
+def reply_order(packet: InstructionPacket) -> ReplyOrder | None:
+    """Who answers a broadcast packet (see :class:`~hal.virtual.reply_order.ReplyOrder`): PING
+    every servo by ID, SYNC_READ and BULK_READ the listed ones in request order, FAST_SYNC_READ
+    the listed ones in one fast status packet; None for a packet nobody answers."""
     code = packet.instruction
     if code == PING:
-        return None, False
-    if code == SYNC_READ:
+        return ReplyOrder(None, False)
+    if code in (SYNC_READ, FAST_SYNC_READ):
         request = sync_read_request(packet.params)
-        return ([] if request is None else request[2]), True
+        if request is None:
+            return ReplyOrder([], True)
+        fast = request[1] if code == FAST_SYNC_READ else None
+        return ReplyOrder(request[2], True, fast)
     if code == BULK_READ:
-        return [entry.servo_id for entry in bulk_read_entries(packet.params) or ()], True
+        return ReplyOrder(
+            [entry.servo_id for entry in bulk_read_entries(packet.params) or ()], True
+        )
     return None
 
 
@@ -174,7 +183,7 @@ class Protocol2Dispatch:
     def _execute(self, packet: InstructionPacket, broadcast: bool) -> tuple[int, bytes] | None:
         """(error code, reply parameters), or None for no status packet at all."""
         code, params = packet.instruction, packet.params
-        if code == SYNC_READ:  # the frequent ones first
+        if code in (SYNC_READ, FAST_SYNC_READ):  # the frequent ones first
             if not broadcast:
                 return _INSTRUCTION
             request = sync_read_request(params)

@@ -317,3 +317,61 @@ def test_a_bad_crc_in_a_reply_is_a_checksum_error() -> None:
     virtual.reply_filter = flip_crc
     with pytest.raises(ChecksumError, match="checksum mismatch"):
         bus.read(11, XM, "present_position")
+
+
+# -- FAST_SYNC_READ (opt-in) --------------------------------------------------------------------
+
+
+def fast_bus(*ids: int) -> tuple[Bus, VirtualBus, list[int]]:
+    """A fast-reading bus on XM430s; the instruction codes it sends are recorded."""
+    virtual = VirtualBus([servo(servo_id=i) for i in ids])
+    sent: list[int] = []
+    write = virtual.write
+
+    def record(data: bytes, baudrate: int) -> None:
+        sent.extend(p.packet.instruction for p in p2.InstructionParser().feed(data))
+        write(data, baudrate)
+
+    virtual.write = record  # type: ignore[method-assign]
+    return Bus(VirtualPortHandler(virtual), BAUD, protocol=2.0, fast_sync_read=True), virtual, sent
+
+
+def test_fast_sync_read_gives_the_same_values_in_one_status_packet() -> None:
+    bus, _, sent = fast_bus(1, 2, 3)
+    bus.sync_write(XM, "goal_position", {1: 1000, 2: 2000, 3: 3000})
+    request = {sid: (XM, ["goal_position", "moving"]) for sid in (3, 1, 2)}
+    assert bus.bulk_read(request) == {
+        3: {"goal_position": 3000, "moving": 0},
+        1: {"goal_position": 1000, "moving": 0},
+        2: {"goal_position": 2000, "moving": 0},
+    }
+    assert sent[-1] == p2.FAST_SYNC_READ
+    bulk = {1: (XM, ["led"]), 2: (XM, ["goal_position"])}  # blocks differ: BULK_READ
+    assert bus.bulk_read(bulk)[2] == {"goal_position": 2000}
+    assert sent[-1] == p2.BULK_READ
+
+
+def test_a_corrupt_fast_reply_is_retried_and_a_missing_servo_named() -> None:
+    bus, virtual, _ = fast_bus(1, 2)
+    flips = iter([True])
+
+    def corrupt_once(reply: ScheduledReply) -> ScheduledReply:
+        if next(flips, False):
+            data = bytearray(reply.data)
+            data[-1] ^= 0x01
+            return dataclasses.replace(reply, data=bytes(data))
+        return reply
+
+    virtual.reply_filter = corrupt_once
+    assert bus.bulk_read({1: (XM, ["led"]), 2: (XM, ["led"])}) == {1: {"led": 0}, 2: {"led": 0}}
+    assert bus.fault_counts["recovered"] == 1
+    virtual.reply_filter = None
+    with pytest.raises(ProtocolError, match=r"servo 9 .*FAST_SYNC_READ"):
+        bus.bulk_read({1: (XM, ["led"]), 9: (XM, ["led"])})  # 9 is absent: a short packet
+
+
+def test_fast_sync_read_is_protocol_2_only() -> None:
+    with pytest.raises(ValueError, match=r"Protocol 2\.0"):
+        make_bus(servo("MX-64"), protocol=1.0)[0].__class__(
+            VirtualPortHandler(VirtualBus([])), BAUD, fast_sync_read=True
+        )

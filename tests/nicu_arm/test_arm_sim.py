@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Iterator
 from pathlib import Path
@@ -124,3 +125,15 @@ def test_a_protocol_2_servo_outside_position_mode_is_refused(
             caught.value.hint is not None
             and "nicu-arm configure --robot nicu-mx2" in caught.value.hint
         )
+
+
+def test_the_arm_moves_with_fast_sync_reads_when_the_config_asks(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("NICU_ARM_HOME", str(tmp_path))
+    robot = load_robot("omx")
+    robot = dataclasses.replace(robot, bus=dataclasses.replace(robot.bus, fast_sync_read=True))
+    with open_session(robot, "sim:omx") as opened:
+        assert opened.arm.bus.fast_sync_read
+        result = opened.arm.move(home(robot))
+        assert np.all(np.abs(result.joints - home(robot)) < 3 * TICK)

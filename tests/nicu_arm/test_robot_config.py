@@ -88,6 +88,7 @@ def test_a_robot_config_must_speak_its_servos_protocol(tmp_path: Path) -> None:
         ("nicu", lambda d: d["eeprom"].update(pwm_limit=885), "eeprom.pwm_limit", "no writable"),
         ("omx", lambda d: d["safety"].update(torque_limit=1023), "safety.torque_limit", "goal_pwm"),
         ("nicu", lambda d: d["safety"].update(moving_speed=1500), "safety.moving_speed", "0..1023"),
+        ("nicu", lambda d: d["bus"].update(fast_sync_read=True), "bus.fast_sync_read", "2.0"),
     ],
 )
 def test_settings_use_the_registers_of_the_robots_protocol(

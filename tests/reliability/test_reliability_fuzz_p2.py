@@ -24,6 +24,7 @@ KNOWN = {
     protocol2.FACTORY_RESET,
     protocol2.REBOOT,
     protocol2.SYNC_READ,
+    protocol2.FAST_SYNC_READ,
     protocol2.SYNC_WRITE,
     protocol2.BULK_READ,
     protocol2.BULK_WRITE,

@@ -105,3 +105,15 @@ def test_group_bulk_write_and_bulk_read(port: VirtualPortHandler) -> None:
     assert read.getData(13, PROFILE_VELOCITY, 4) == 77
     assert read.getData(12, LED, 1) == 1
     assert read.getData(11, 0, 2) == 1020
+
+
+def test_group_fast_sync_read(port: VirtualPortHandler) -> None:
+    write = GroupSyncWrite(port, ph, PROFILE_VELOCITY, 4)
+    for servo_id, speed in ((11, 100), (12, 200), (13, 300)):
+        assert write.addParam(servo_id, speed.to_bytes(4, "little"))
+    assert write.txPacket() == COMM_SUCCESS
+    read = GroupSyncRead(port, ph, PROFILE_VELOCITY, 4)
+    for servo_id in (13, 11, 12):
+        assert read.addParam(servo_id)
+    assert read.fastSyncRead() == COMM_SUCCESS
+    assert [read.getData(i, PROFILE_VELOCITY, 4) for i in (11, 12, 13)] == [100, 200, 300]
