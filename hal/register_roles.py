@@ -13,7 +13,8 @@ Roles and their registers (1.0 | 2.0):
   0 means no cap (the no-load speed) on both, and the no-load speed caps any larger value.
 - torque cap: Torque Limit (1023 = 100 % of the stall torque), copied from Max Torque at power-on
   | Goal PWM (its PWM Limit's maximum, 885, = 100 %), copied from PWM Limit at power-on. The
-  simulator takes the PWM share as the share of the stall torque.
+  simulator takes the PWM share as the share of the stall torque; on current-reporting 2.0
+  models Current Limit (EEPROM) caps it too, as its share of the Current Limit's maximum.
 - goal limits: CW / CCW Angle Limit | Min / Max Position Limit (position mode only).
 - Present Speed: sign-magnitude (bit 10 clockwise) | Present Velocity, signed, 4 bytes.
 - Present Load: sign-magnitude, 0.1 % of the stall torque | Present Load, signed 0.1 % (MX-28(2.0),
@@ -73,6 +74,8 @@ class RegisterRoles:
     load_units_at_stall: int
     """Present Load / Current value at the stall torque."""
     present_voltage: str
+    current_limit: str | None
+    """The register that also caps the torque (Current Limit on current-reporting 2.0 models)."""
     registered: str
     gains: tuple[str, str, str]
     """P, I, D gain registers."""
@@ -95,9 +98,15 @@ class RegisterRoles:
             return moving_speed_limit(value, physics)
         return profile_velocity_limit(abs(value), physics)
 
-    def torque_cap_nm(self, value: int, stall_torque_nm: float) -> float:
-        """The torque cap (N*m) a torque-cap register value sets (Goal PWM's sign ignored)."""
-        return torque_limit_to_nm(abs(value), stall_torque_nm, self.torque_full_scale)
+    def torque_cap_nm(
+        self, value: int, stall_torque_nm: float, current_limit: int | None = None
+    ) -> float:
+        """The torque cap (N*m) a torque-cap register value sets (Goal PWM's sign ignored),
+        and with ``current_limit`` (the Current Limit register) no more than it allows."""
+        cap = torque_limit_to_nm(abs(value), stall_torque_nm, self.torque_full_scale)
+        if current_limit is None:
+            return cap
+        return min(cap, current_limit / self.load_units_at_stall * stall_torque_nm)
 
     def encode_speed(self, units: float) -> int:
         """Present Speed's register value of a signed speed in speed units (CCW positive)."""
@@ -150,6 +159,7 @@ def _roles(table: ControlTable) -> RegisterRoles:
             present_load="present_load",
             load_units_at_stall=LOAD_UNITS_AT_STALL,
             present_voltage="present_voltage",
+            current_limit=None,
             registered="registered",
             gains=("p_gain", "i_gain", "d_gain"),
             sign_magnitude=True,
@@ -170,6 +180,7 @@ def _roles(table: ControlTable) -> RegisterRoles:
             if current
             else LOAD_UNITS_AT_STALL,
             present_voltage="present_input_voltage",
+            current_limit="current_limit" if current else None,
             registered="registered_instruction",
             gains=("position_p_gain", "position_i_gain", "position_d_gain"),
             sign_magnitude=False,

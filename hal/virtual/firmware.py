@@ -12,7 +12,8 @@ or Goal PWM, ...). An instruction dispatch writes the memory and calls
 Drive. Whenever a drive register (Goal Position, the speed cap, the torque cap, Torque Enable, the
 P/I/D gains) changes, the joint gets a :class:`~hal.virtual.joint_model.DriveCommand`: goal in
 shaft radians, the speed cap in rad/s (0: the no-load speed), the torque cap in N*m (Torque Limit
-/ 1023 or Goal PWM / 885 x stall torque), the gains in 1.0 units. Operating Mode (2.0) is stored;
+/ 1023 or Goal PWM / 885 x stall torque, and no more than Current Limit allows on
+current-reporting 2.0 models), the gains in 1.0 units. Operating Mode (2.0) is stored;
 the shaft is always position-controlled, and Homing Offset, Profile Acceleration and Drive Mode
 are stored but not applied.
 
@@ -134,6 +135,9 @@ class Firmware:
         # address: (address, size, signed)
         self._memory = image.data
         self._torque_cap_at = self._slot(roles.torque_cap)
+        self._current_limit_at = (
+            None if roles.current_limit is None else self._slot(roles.current_limit)
+        )
         self._torque_enable_at = image.unsigned_at("torque_enable", 1)
         self._id_at = image.unsigned_at("id", 1)
         self._present_at = (
@@ -143,9 +147,10 @@ class Firmware:
             self._slot(roles.present_load),
             image.unsigned_at("moving", 1),
         )
-        self._drive_registers = frozenset(
-            {"goal_position", "torque_enable", roles.speed_cap, roles.torque_cap, *roles.gains}
-        )
+        drive_names = {"goal_position", "torque_enable", roles.speed_cap, roles.torque_cap}
+        if roles.current_limit is not None:
+            drive_names.add(roles.current_limit)
+        self._drive_registers = frozenset({*drive_names, *roles.gains})
         # the bytes holding the drive registers: unchanged bytes, unchanged drive command
         drive = [table[name] for name in self._drive_registers]
         self._drive_span = (min(r.address for r in drive), max(r.end for r in drive))
@@ -270,7 +275,7 @@ class Firmware:
             changed = after != before
         if changed:
             self.image.set("present_temperature", after)
-        cap = self.roles.torque_cap_nm(torque_cap, stall_torque)
+        cap = self.roles.torque_cap_nm(torque_cap, stall_torque, self._current_limit())
         # stalled: short of its goal, the shaft gets (nearly) all the torque the cap allows
         if (
             state is not None
@@ -363,6 +368,11 @@ class Firmware:
             image.set(self.roles.torque_cap, 0)
             self.send_drive()
 
+    def _current_limit(self) -> int | None:
+        """Current Limit, where the layout has one that caps the torque."""
+        slot = self._current_limit_at
+        return None if slot is None else self._value(slot)
+
     def _servo_id(self) -> int:
         return self._memory[self._id_at]
 
@@ -382,7 +392,9 @@ class Firmware:
                 torque_enabled=get("torque_enable") == 1,
                 goal_angle=ticks_to_radians(get("goal_position"), self._ticks),
                 max_speed=roles.speed_cap_rad_s(get(roles.speed_cap), self._physics),
-                max_torque=roles.torque_cap_nm(get(roles.torque_cap), self._stall_torque),
+                max_torque=roles.torque_cap_nm(
+                    get(roles.torque_cap), self._stall_torque, self._current_limit()
+                ),
                 p_gain=p_gain,
                 i_gain=i_gain,
                 d_gain=d_gain,

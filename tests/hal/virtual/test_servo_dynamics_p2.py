@@ -17,7 +17,7 @@ from hal.virtual.port import VirtualPortHandler
 BAUD = 1_000_000
 MODEL = "XM430-W350"
 T = control_table(MODEL)
-TORQUE_ENABLE, GOAL_PWM, GOAL_POSITION = 64, 100, 116
+CURRENT_LIMIT, TORQUE_ENABLE, GOAL_PWM, GOAL_POSITION = 38, 64, 100, 116
 HARDWARE_ERROR, PRESENT_CURRENT, PRESENT_TEMPERATURE = 70, 126, 146
 ALERT, OVERHEAT, OVERLOAD = 0x80, 0x04, 0x20
 CURRENT_AT_STALL = T["current_limit"].initial  # the roles' convention: 1193 units = 100 % load
@@ -73,3 +73,13 @@ def test_sustained_load_heats_the_servo_until_it_overheats_and_shuts_down() -> N
     assert ph.read1ByteTxRx(port, 1, HARDWARE_ERROR) == (OVERHEAT, COMM_SUCCESS, ALERT)
     assert ph.reboot(port, 1)[0] == COMM_SUCCESS
     assert ph.write1ByteTxRx(port, 1, TORQUE_ENABLE, 1) == (COMM_SUCCESS, 0)
+
+
+def test_current_limit_caps_the_torque_too() -> None:
+    _, port = pushing_servo()
+    assert ph.write1ByteTxRx(port, 1, TORQUE_ENABLE, 0) == (COMM_SUCCESS, 0)
+    assert ph.write2ByteTxRx(port, 1, CURRENT_LIMIT, CURRENT_AT_STALL // 4) == (COMM_SUCCESS, 0)
+    assert ph.write1ByteTxRx(port, 1, TORQUE_ENABLE, 1) == (COMM_SUCCESS, 0)
+    port.bus.wait(0.5)
+    current, _, error = ph.read2ByteTxRx(port, 1, PRESENT_CURRENT)
+    assert error == 0 and signed16(current) == -(CURRENT_AT_STALL // 4)
