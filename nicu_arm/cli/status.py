@@ -39,7 +39,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="show every servo of a robot: position, speed, load, voltage, temperature, errors",
         description=(
             "Read each servo of the robot config. Positions are shaft ticks and shaft degrees "
-            "(ticks x 360/4096), speed in rad/s and load in percent of the maximum torque, both "
+            "(ticks x 360/4096), speed in rad/s and load in percent of the stall torque, both "
             "counter-clockwise positive. Exit code 1 if any servo does not answer, is another "
             "model, or reports error bits."
         ),

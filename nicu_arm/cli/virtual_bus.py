@@ -25,7 +25,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         description=(
             "Start virtual Dynamixel servos for a robot and serve them on a pseudo-terminal. "
             "The first line of stdout is the device path; open it with any Dynamixel client "
-            "(Protocol 1.0, at the robot's baud rate) as you would /dev/ttyUSB0. Serves until "
+            "(in the robot's protocol, 1.0 or 2.0, at its baud rate) as you would /dev/ttyUSB0. "
+            "Serves until "
             "SIGINT (Ctrl-C) or SIGTERM. What to serve is a sim: port string (--port) or, "
             "spelled out, --robot, --physics, --faults and --gui."
         ),
