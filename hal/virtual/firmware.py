@@ -140,6 +140,15 @@ class Firmware:
         )
         self._torque_enable_at = image.unsigned_at("torque_enable", 1)
         self._id_at = image.unsigned_at("id", 1)
+        limits = [table[name] for name in ("min_voltage_limit", "max_voltage_limit")]
+        limits.append(table["temperature_limit"])
+        for register in limits:
+            if register.size > 2 or register.signed:
+                raise ValueError(f"{table.model}: {register.name} is not 1 or 2 unsigned bytes")
+        if table[roles.torque_cap].size != 2:
+            raise ValueError(f"{table.model}: {roles.torque_cap} is not 2 bytes")
+        # (address, whether 2 bytes) of the voltage limits and the temperature limit
+        self._limits_at = tuple((r.address, r.size == 2) for r in limits)
         self._present_at = (
             self._slot("realtime_tick"),
             self._slot("present_position"),
@@ -151,6 +160,9 @@ class Firmware:
         if roles.current_limit is not None:
             drive_names.add(roles.current_limit)
         self._drive_registers = frozenset({*drive_names, *roles.gains})
+        self._present_unsigned_words = all(
+            size == 2 and not signed for _, size, signed in self._present_at[1:4]
+        )
         # the bytes holding the drive registers: unchanged bytes, unchanged drive command
         drive = [table[name] for name in self._drive_registers]
         self._drive_span = (min(r.address for r in drive), max(r.end for r in drive))
@@ -228,10 +240,14 @@ class Firmware:
     def condition_bits(self) -> int:
         """Error bits of the conditions active now (input voltage, overheating, overload)."""
         bits = 0
-        get = self.image.get
-        if not get("min_voltage_limit") <= self._voltage <= get("max_voltage_limit"):
+        memory = self._memory
+        (low_at, low_wide), (high_at, high_wide), (hot_at, hot_wide) = self._limits_at
+        low = memory[low_at] | (memory[low_at + 1] << 8 if low_wide else 0)
+        high = memory[high_at] | (memory[high_at + 1] << 8 if high_wide else 0)
+        hot = memory[hot_at] | (memory[hot_at + 1] << 8 if hot_wide else 0)
+        if not low <= self._voltage <= high:
             bits |= InputVoltageError.bit
-        if self._temperature_register() > get("temperature_limit"):
+        if self._temperature_register() > hot:
             bits |= OverheatingError.bit
         if self._overload:
             bits |= OverloadError.bit
@@ -250,7 +266,10 @@ class Firmware:
         if seconds <= 0:
             return
         memory = self._memory
-        torque_cap = self._value(self._torque_cap_at)
+        address, _, signed = self._torque_cap_at  # 2 bytes on every layout
+        torque_cap = memory[address] | memory[address + 1] << 8
+        if signed and torque_cap & 0x8000:
+            torque_cap -= 0x10000
         driving = self.powered and torque_cap != 0 and memory[self._torque_enable_at] == 1
         state = self._joint.state() if driving and self._joint is not None else None
         stall_torque = self._stall_torque
@@ -275,12 +294,13 @@ class Firmware:
             changed = after != before
         if changed:
             self.image.set("present_temperature", after)
-        cap = self.roles.torque_cap_nm(torque_cap, stall_torque, self._current_limit())
         # stalled: short of its goal, the shaft gets (nearly) all the torque the cap allows
         if (
             state is not None
             and state.moving
-            and abs(state.torque) >= OVERLOAD_TORQUE_FRACTION * cap
+            and abs(state.torque)
+            >= OVERLOAD_TORQUE_FRACTION
+            * self.roles.torque_cap_nm(torque_cap, stall_torque, self._current_limit())
         ):
             self._stall_time += seconds
             if not self._overload and self._stall_time >= self.overload_time:
@@ -386,7 +406,8 @@ class Firmware:
         if sent is not None and sent[0] == key and getattr(self._joint, "drive", None) is sent[1]:
             return  # the joint runs this very command already (a SYNC_WRITE of unchanged goals)
         get, roles = self.image.get, self.roles
-        p_gain, i_gain, d_gain = roles.drive_gains(*(get(name) for name in roles.gains))
+        p_name, i_name, d_name = roles.gains
+        p_gain, i_gain, d_gain = roles.drive_gains(get(p_name), get(i_name), get(d_name))
         self._joint.command(
             DriveCommand(
                 torque_enabled=get("torque_enable") == 1,
@@ -415,9 +436,20 @@ class Firmware:
         state = self._joint.state()
         roles = self.roles
         position = radians_to_ticks(state.angle, self._ticks) % self._ticks
-        self._store(position_at, position)
-        self._store(speed_at, roles.encode_speed(state.velocity / self._rad_s_per_speed_unit))
-        self._store(load_at, roles.encode_load(state.torque / self._stall_torque))
+        speed = roles.encode_speed(state.velocity / self._rad_s_per_speed_unit)
+        load = roles.encode_load(state.torque / self._stall_torque)
+        if self._present_unsigned_words:  # 1.0: all three 2-byte unsigned, in range
+            for (address, _, _), value in (
+                (position_at, position),
+                (speed_at, speed),
+                (load_at, load),
+            ):
+                memory[address] = value & 0xFF
+                memory[address + 1] = value >> 8
+        else:
+            self._store(position_at, position)
+            self._store(speed_at, speed)
+            self._store(load_at, load)
         memory[moving_at] = 1 if state.moving else 0
 
     def _temperature_register(self) -> int:

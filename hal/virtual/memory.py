@@ -154,24 +154,23 @@ class MemoryImage:
             return WriteCheck.LOCKED
         if self._lock_at is not None and values.get("lock") == 0 and self.get("lock") == 1:
             return WriteCheck.LOCKED
-        if "goal_position" in values and not self._goal_allowed(values):
-            return WriteCheck.ANGLE_LIMIT
+        if "goal_position" in values:  # inside the goal limits where they apply
+            roles = self._roles
+            low = values.get(roles.goal_low, self.get(roles.goal_low))
+            high = values.get(roles.goal_high, self.get(roles.goal_high))
+            if roles.has_operating_mode:
+                mode = values.get("operating_mode", self.get("operating_mode"))
+                limited = mode == POSITION_MODE
+            else:
+                limited = (low, high) not in _FREE_RUNNING
+            if limited and not low <= values["goal_position"] <= high:
+                return WriteCheck.ANGLE_LIMIT
         return WriteCheck.OK
 
     def _eeprom_locked(self, values: dict[str, int]) -> bool:
         if self._roles.eeprom_locked_by_torque:
             return self.data[self._torque_enable_at] == 1
         return self.get("lock") == 1
-
-    def _goal_allowed(self, values: dict[str, int]) -> bool:
-        roles = self._roles
-        low = values.get(roles.goal_low, self.get(roles.goal_low))
-        high = values.get(roles.goal_high, self.get(roles.goal_high))
-        if roles.has_operating_mode:
-            limited = values.get("operating_mode", self.get("operating_mode")) == POSITION_MODE
-        else:
-            limited = (low, high) not in _FREE_RUNNING
-        return not limited or low <= values["goal_position"] <= high
 
     def write(self, address: int, data: bytes) -> frozenset[str]:
         """Store ``data`` at ``address`` (checked by :meth:`check_write` first); the names of the
