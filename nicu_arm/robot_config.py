@@ -16,6 +16,7 @@ from firmware_config import ROBOTS_DIR
 from hal.control_table import ServoPhysics, control_table, known_models
 from hal.documents import load_document
 from hal.errors import ConfigError
+from hal.register_roles import roles_for
 from hal.units import MOVING_SPEED_MAX
 from urdf import URDF_DIR
 
@@ -82,11 +83,14 @@ class JointConfig:
 
 @dataclass(frozen=True)
 class BusConfig:
-    """Bus settings: ``baudrate`` in bps, ``return_delay_time`` in 2 µs register units."""
+    """Bus settings: ``baudrate`` in bps, ``return_delay_time`` in 2 µs register units;
+    ``fast_sync_read`` (Protocol 2.0 only, opt-in: servos with recent firmware) makes the arm's
+    group reads FAST_SYNC_READ."""
 
     protocol: float
     baudrate: int
     return_delay_time: int
+    fast_sync_read: bool = False
 
 
 @dataclass(frozen=True)
@@ -94,9 +98,11 @@ class SafetyConfig:
     """Limits the safety layer enforces on every move.
 
     ``max_step`` in radians per command and joint; ``moving_speed`` and ``torque_limit`` in
-    register units (Moving Speed 0 = no-load speed); load in percent of the torque limit,
-    temperature in °C, voltages in volts; ``load_trip_time`` is how long (s) the load may stay
-    above its limit before the watchdog stops the arm.
+    the units of the speed cap and torque cap registers (:mod:`hal.register_roles`: Moving Speed
+    and Torque Limit on Protocol 1.0, Profile Velocity and Goal PWM on 2.0; speed 0 = no cap);
+    load in percent of the torque limit, temperature in °C, voltages in volts;
+    ``load_trip_time`` is how long (s) the load may stay above its limit before the watchdog
+    stops the arm.
     """
 
     max_step: float
@@ -108,6 +114,8 @@ class SafetyConfig:
     max_temperature_c: float
     min_voltage_v: float
     max_voltage_v: float
+    profile_acceleration: int = 0
+    """Protocol 2.0 only: Profile Acceleration for moves (214.577 rev/min² units, 0 = none)."""
 
 
 @dataclass(frozen=True)
@@ -214,6 +222,7 @@ class _SafetyDocument:
     max_temperature_c: float
     min_voltage_v: float
     max_voltage_v: float
+    profile_acceleration: int = 0
 
 
 @dataclass(frozen=True)
@@ -272,6 +281,28 @@ def _joint(raw: _JointDocument, path: str, index: int, protocol: float) -> Joint
     )
 
 
+def _check_caps(safety: _SafetyDocument, joints: tuple[JointConfig, ...], path: str) -> None:
+    """The speed and torque caps fit the registers that carry them on every joint's model."""
+    for field_name, value in (
+        ("moving_speed", safety.moving_speed),
+        ("serial_moving_speed", safety.serial_moving_speed),
+        ("torque_limit", safety.torque_limit),
+    ):
+        for index, joint in enumerate(joints):
+            table = control_table(joint.model)
+            roles = roles_for(table)
+            name = roles.torque_cap if field_name == "torque_limit" else roles.speed_cap
+            low, high = table[name].valid_range or (0, 0)
+            if field_name != "torque_limit" and roles.sign_magnitude:
+                high = min(high, MOVING_SPEED_MAX)  # joint mode: the magnitude bits
+            if not max(low, 0) <= value <= high:
+                raise ConfigError(
+                    path,
+                    f"safety.{field_name}",
+                    f"{value} is outside {name} 0..{high} of {joint.model} (joints[{index}])",
+                )
+
+
 def _safety(raw: _SafetyDocument) -> SafetyConfig:
     return SafetyConfig(
         max_step=math.radians(raw.max_step_deg),
@@ -283,6 +314,7 @@ def _safety(raw: _SafetyDocument) -> SafetyConfig:
         max_temperature_c=raw.max_temperature_c,
         min_voltage_v=raw.min_voltage_v,
         max_voltage_v=raw.max_voltage_v,
+        profile_acceleration=raw.profile_acceleration,
     )
 
 
@@ -300,7 +332,7 @@ def _home(document: _RobotDocument, joints: tuple[JointConfig, ...], path: str) 
 
 
 def load_robot(name_or_path: str | Path) -> RobotConfig:
-    """Load and validate a robot config by name (``nicu``, ``suralp``, ``planar5``) or path.
+    """Load and validate a robot config by name (``nicu``, ``omx``: :func:`known_robots`) or path.
 
     Raises :class:`ConfigError` naming the file, the field and what was expected.
     """
@@ -310,12 +342,24 @@ def load_robot(name_or_path: str | Path) -> RobotConfig:
     if not document.joints:
         raise ConfigError(text, "joints", "expected at least one joint")
     protocol = document.bus.protocol
+    if document.bus.fast_sync_read and protocol != 2.0:
+        raise ConfigError(text, "bus.fast_sync_read", "FAST_SYNC_READ needs bus.protocol 2.0")
     joints = tuple(_joint(raw, text, i, protocol) for i, raw in enumerate(document.joints))
     for field_name in ("name", "servo_id", "urdf_joint"):
         values = [getattr(j, field_name) for j in joints]
         for index, value in enumerate(values):
             if values.index(value) != index:
                 raise ConfigError(text, f"joints[{index}].{field_name}", f"duplicate {value!r}")
+    for name in document.eeprom:
+        for index, joint in enumerate(joints):
+            table = control_table(joint.model)
+            if name not in table or not table[name].writable:
+                raise ConfigError(
+                    text,
+                    f"eeprom.{name}",
+                    f"{joint.model} (joints[{index}]) has no writable register {name!r}",
+                )
+    _check_caps(document.safety, joints, text)
     beside = path.parent / document.urdf
     urdf_path = beside if beside.is_file() else URDF_DIR / document.urdf
     if not urdf_path.is_file():
