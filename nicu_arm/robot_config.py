@@ -17,6 +17,7 @@ from hal.control_table import ServoPhysics, control_table, known_models
 from hal.documents import load_document
 from hal.errors import ConfigError
 from hal.units import MOVING_SPEED_MAX
+from nicu_arm.camera_config import CameraConfig, check_camera
 from urdf import URDF_DIR
 
 __all__ = [
@@ -136,6 +137,8 @@ class RobotConfig:
     safety: SafetyConfig
     zero_pose: str = "every joint at URDF zero"
     evaluation: EvaluationConfig = field(default_factory=EvaluationConfig)
+    camera: CameraConfig | None = None
+    """The camera that sees the hand, or ``None`` (see :mod:`nicu_arm.camera_config`)."""
 
     @property
     def learn_joints(self) -> tuple[JointConfig, ...]:
@@ -232,6 +235,7 @@ class _RobotDocument:
     description: str = ""
     zero_pose: str = "every joint at URDF zero"
     evaluation: EvaluationConfig = field(default_factory=EvaluationConfig)
+    camera: CameraConfig | None = None
 
 
 def _joint(raw: _JointDocument, path: str, index: int, protocol: float) -> JointConfig:
@@ -336,4 +340,5 @@ def load_robot(name_or_path: str | Path) -> RobotConfig:
         safety=_safety(document.safety),
         zero_pose=document.zero_pose,
         evaluation=document.evaluation,
+        camera=None if document.camera is None else check_camera(document.camera, text),
     )

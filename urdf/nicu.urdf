@@ -83,6 +83,20 @@ ranges used in operation are in firmware_config/robots/nicu.yaml.
     <child link="head"/>
     <origin xyz="-0.01 0 0.16" rpy="0 0 0"/>
   </joint>
+  <!-- head camera (the right eye): an optical frame, x right, y down, z along the line of
+       sight (OpenCV's convention), aimed at the middle of the right arm's learning workspace -->
+  <link name="head_camera">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0.001"/>
+      <inertia ixx="1.0000e-07" ixy="0" ixz="0" iyy="1.0000e-07" iyz="0" izz="1.0000e-07"/>
+    </inertial>
+  </link>
+  <joint name="head_camera_fixed" type="fixed">
+    <parent link="head"/>
+    <child link="head_camera"/>
+    <origin xyz="0.062 -0.03 0.105" rpy="-2.1992 0 -2.6548"/>
+  </joint>
   <!-- pelvis, fixed -->
   <link name="pelvis">
     <inertial>

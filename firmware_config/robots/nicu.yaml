@@ -48,3 +48,19 @@ safety:
   max_temperature_c: 70
   min_voltage_v: 10.0
   max_voltage_v: 14.8
+# The head camera (the right eye) that sees the hand: `--sensor camera`, `calibrate-camera`.
+#   link          URDF link of the camera's optical frame (x right, y down, z along the line of sight)
+#   width, height image size in pixels; vertical_fov_deg: vertical field of view in degrees
+#   noise_std     simulator only: Gaussian pixel noise, grey levels (0-255)
+#   blur_sigma_px simulator only: Gaussian blur, pixels
+#   marker        the ArUco marker on the hand: OpenCV dictionary, id, side of the black square
+#                 in metres, and its frame in the hand link's frame (xyz metres, rpy radians;
+#                 z out of its face): on a bracket beside the grip, facing the head
+camera:
+  link: head_camera
+  width: 1280
+  height: 960
+  vertical_fov_deg: 75
+  noise_std: 2.0
+  blur_sigma_px: 0.5
+  marker: {dictionary: DICT_4X4_50, id: 7, size_m: 0.05, xyz: [0.06, 0, 0.03], rpy: [0.785398, 0, 1.570796]}

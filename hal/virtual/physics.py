@@ -157,6 +157,7 @@ class PyBulletWorld:
         )
         self.base_link: str = p.getBodyInfo(self.body_id, physicsClientId=cid)[0].decode()
         self._info: dict[str, JointInfo] = {}
+        self._info_by_index: dict[int, JointInfo] = {}
         self._link_index: dict[str, int] = {self.base_link: -1}
         for index in range(p.getNumJoints(self.body_id, physicsClientId=cid)):
             raw = p.getJointInfo(self.body_id, index, physicsClientId=cid)
@@ -169,6 +170,7 @@ class PyBulletWorld:
                 movable=raw[2] in _MOVABLE,
             )
             self._info[info.name] = info
+            self._info_by_index[index] = info
             self._link_index[info.child_link] = index
             if info.movable:
                 self._held[index] = 0.0
@@ -340,10 +342,7 @@ class PyBulletWorld:
         """World position (m) of a URDF link's frame origin, shape (3,)."""
         if self.before_access is not None:
             self.before_access()
-        index = self._link_index.get(link_name)
-        if index is None:
-            known = ", ".join(self._link_index)
-            raise KeyError(f"{self.urdf_path.name} has no link {link_name!r}; known: {known}")
+        index = self._link_of(link_name)
         cid = self.client_id
         if index == -1:
             position = p.getBasePositionAndOrientation(self.body_id, physicsClientId=cid)[0]
@@ -352,6 +351,54 @@ class PyBulletWorld:
                 self.body_id, index, computeForwardKinematics=True, physicsClientId=cid
             )[4]
         return np.asarray(position, dtype=float)
+
+    def _link_of(self, link_name: str) -> int:
+        """PyBullet's index of a URDF link (-1 for the root)."""
+        index = self._link_index.get(link_name)
+        if index is None:
+            known = ", ".join(self._link_index)
+            raise KeyError(f"{self.urdf_path.name} has no link {link_name!r}; known: {known}")
+        return index
+
+    def link_pose(self, link_name: str) -> np.ndarray:
+        """World pose of a URDF link's frame (the root's too, not its inertial frame): a (4, 4)
+        homogeneous transform, metres."""
+        if self.before_access is not None:
+            self.before_access()
+        index = self._link_of(link_name)
+        cid = self.client_id
+        if index == -1:  # PyBullet's base pose is its inertial frame, not the URDF link frame
+            inertial = p.getBasePositionAndOrientation(self.body_id, physicsClientId=cid)
+            local = p.getDynamicsInfo(self.body_id, -1, physicsClientId=cid)[3:5]
+            position, orientation = p.multiplyTransforms(
+                *inertial, *p.invertTransform(*local), physicsClientId=cid
+            )
+        else:
+            state = p.getLinkState(
+                self.body_id, index, computeForwardKinematics=True, physicsClientId=cid
+            )
+            position, orientation = state[4], state[5]
+        pose = np.eye(4)
+        pose[:3, :3] = np.reshape(p.getMatrixFromQuaternion(orientation), (3, 3))
+        pose[:3, 3] = position
+        return pose
+
+    def parent_link(self, link_name: str) -> str:
+        """The name of the link a URDF link hangs from (its joint's parent link)."""
+        index = self._link_of(link_name)
+        if index == -1:
+            raise KeyError(f"{link_name!r} is the root link of {self.urdf_path.name}")
+        parent = p.getJointInfo(self.body_id, index, physicsClientId=self.client_id)[16]
+        return self.base_link if parent == -1 else self._info_by_index[parent].child_link
+
+    def hide_link(self, link_name: str) -> None:
+        """Make a link's visual shapes invisible to the renderers (physics unchanged)."""
+        p.changeVisualShape(
+            self.body_id,
+            self._link_of(link_name),
+            rgbaColor=[1.0, 1.0, 1.0, 0.0],
+            physicsClientId=self.client_id,
+        )
 
     def add_obstacle(self, position: Sequence[float], half_extents: Sequence[float]) -> int:
         """Add a static box centred at ``position`` (m, world frame) and return its body id."""
