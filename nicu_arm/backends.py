@@ -7,8 +7,9 @@ Both build the same stack (``Bus`` on ``dynamixel_sdk`` → MX drivers → calib
                    :class:`SimBackend` (``sim:...``)  :class:`SerialBackend` (a device)
 ================== ================================== =====================================
 time between polls the virtual bus's simulated clock  ``time.sleep`` / ``time.monotonic``
-hand sensor        the simulator's truth (world), or  URDF forward kinematics (kinematic)
-                   kinematic on request
+hand sensor        the simulator's truth (world), or  URDF forward kinematics (kinematic),
+                   kinematic or the simulated camera  or the camera placed by
+                   on request (camera)                ``calibrate-camera`` (camera)
 moving speed       ``safety.moving_speed``            ``safety.serial_moving_speed``
 calibration        made unattended if missing; the    must exist (``nicu-arm calibrate``)
                    fresh servos get firmware limits
@@ -56,8 +57,8 @@ __all__ = [
 _log = logging.getLogger(__name__)
 
 BackendName = Literal["sim", "serial"]
-SensorName = Literal["world", "kinematic"]
-SENSORS: tuple[SensorName, ...] = ("world", "kinematic")
+SensorName = Literal["world", "kinematic", "camera"]
+SENSORS: tuple[SensorName, ...] = ("world", "kinematic", "camera")
 
 
 def sim_calibration(robot: RobotConfig, hardware: VirtualHardware, bus: Bus) -> Calibration:
@@ -132,8 +133,13 @@ class SimBackend(Backend):
         self.hardware = hardware
 
     def hand_sensor(self, kind: SensorName | None = None) -> HandSensor:
-        if (kind or self.default_sensor) == "world":
+        kind = kind or self.default_sensor
+        if kind == "world":
             return WorldHandSensor(self.hardware)
+        if kind == "camera":
+            from nicu_arm.vision.sim_camera import sim_camera_sensor  # OpenCV, only when seeing
+
+            return sim_camera_sensor(self.robot, self.hardware.camera())
         return super().hand_sensor(kind)
 
     def calibration(self, bus: Bus, file: Path | None) -> tuple[Calibration, Path]:

@@ -17,12 +17,14 @@ from hal.errors import HalError
 __all__ = [
     "PROJECT_ERRORS",
     "CalibrationError",
+    "CameraError",
     "CollisionError",
     "ConfigureError",
     "CoolDownError",
     "EngineError",
     "GoalFileError",
     "LoadLimitError",
+    "MarkerNotSeenError",
     "ModelMismatchError",
     "MoveTimeoutError",
     "NicuArmError",
@@ -179,6 +181,18 @@ class GoalFileError(NicuArmError, ValueError):
 class RunStateError(NicuArmError):
     """A run directory does not hold what the command needs (no checkpoint to resume, or a run
     already there)."""
+
+
+# -- seeing the hand ----------------------------------------------------------------------------
+
+
+class CameraError(NicuArmError):
+    """A camera cannot be opened or read, or a robot has no camera or no camera calibration."""
+
+
+class MarkerNotSeenError(NicuArmError):
+    """The marker was not found in the camera's image (occluded, out of view, blurred): the
+    sample has no measurement and the learner skips it."""
 
 
 # -- sweeps ----------------------------------------------------------------------------------------

@@ -20,8 +20,9 @@ import shutil
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -37,6 +38,9 @@ from nicu_arm.reality_gap import RealityGap, parse_reality_gap, write_perturbed_
 from nicu_arm.robot_config import JointConfig, RobotConfig, load_robot
 from nicu_arm.sensing import KinematicHandSensor
 from nicu_arm.sim_port import Physics, SimSpec
+
+if TYPE_CHECKING:
+    from nicu_arm.vision.sim_camera import SimCameraRig
 
 __all__ = [
     "SimPort",
@@ -81,7 +85,8 @@ class VirtualHardware:
     """A simulated robot: its virtual bus and the world that moves the joints.
 
     ``world_urdf`` is the URDF the world was built from: the robot's, or a perturbed copy in
-    ``scratch`` (a directory removed on close) when the world has a reality gap.
+    ``scratch`` (a directory removed on close) when the world has a reality gap. The camera
+    (:meth:`camera`) is built when first asked for.
     """
 
     robot: RobotConfig
@@ -90,6 +95,7 @@ class VirtualHardware:
     world_urdf: Path
     gap: RealityGap | None = None
     scratch: Path | None = None
+    _camera: SimCameraRig | None = field(default=None, init=False, repr=False)
 
     def pybullet_world(self) -> PyBulletWorld:
         """The PyBullet world; a clear error on kinematic hardware."""
@@ -118,7 +124,18 @@ class VirtualHardware:
         """Forward kinematics of the robot's URDF, read once (kinematic joints only)."""
         return KinematicHandSensor(self.robot)
 
+    def camera(self) -> SimCameraRig:
+        """The robot's camera in the PyBullet world, with the marker on the hand (built the
+        first time; see :mod:`nicu_arm.vision.sim_camera`)."""
+        if self._camera is None:
+            from nicu_arm.vision.sim_camera import SimCameraRig  # OpenCV, only when seeing
+
+            self._camera = SimCameraRig(self.robot, self.pybullet_world())
+        return self._camera
+
     def close(self) -> None:
+        if self._camera is not None:
+            self._camera.close()
         if isinstance(self.world, PyBulletWorld):
             self.world.close()
         if self.scratch is not None:

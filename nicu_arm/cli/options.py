@@ -154,11 +154,14 @@ def world_port(port: str, args: argparse.Namespace) -> str:
 
 
 def add_sensor_argument(parser: argparse.ArgumentParser) -> None:
-    """``--sensor world|kinematic``."""
+    """``--sensor world|kinematic|camera``."""
     parser.add_argument(
         "--sensor",
         choices=list(SENSORS),
-        help="how the hand is sensed: world, the simulator's true hand (simulator only; its "
-        "default); kinematic, URDF forward kinematics of the measured joints (the real arm's "
-        "default, and on the simulator the way to see what the URDF misses)",
+        help="how the hand is sensed (metres, base frame): world, the simulator's true hand "
+        "(simulator only; its default); kinematic, URDF forward kinematics of the measured "
+        "joints (the real arm's default, and on the simulator the way to see what the URDF "
+        "misses); camera, the ArUco marker on the hand seen by the robot's camera, placed in "
+        "the base frame by the URDF (simulator) or by `nicu-arm calibrate-camera` (real "
+        "robot); a sample whose marker is not seen is skipped and counted",
     )

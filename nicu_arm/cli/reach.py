@@ -12,6 +12,12 @@ from typing import Any
 import numpy as np
 
 from nicu_arm.backends import open_session
+from nicu_arm.cli.marker_goal import (
+    add_marker_arguments,
+    check_marker_arguments,
+    marker_goal,
+    save_camera_picture,
+)
 from nicu_arm.cli.options import (
     add_port_arguments,
     add_robot_argument,
@@ -83,7 +89,14 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="print JSON, one object per goal (on the simulator with world_error_mm, the true "
         "hand's error, beside error_mm as sensed), and with --file a summary object",
     )
-    parser.add_argument("--render", type=Path, metavar="FILE.png", help="picture of the result")
+    parser.add_argument(
+        "--render",
+        type=Path,
+        metavar="FILE.png",
+        help="picture of the result; with --sensor camera the camera's view with the markers "
+        "it found outlined and their axes drawn (x red, y green, z blue)",
+    )
+    add_marker_arguments(parser)
     parser.set_defaults(run=run)
 
 
@@ -189,7 +202,8 @@ def _summary(errors: list[float], world_errors: list[float], refused: int) -> di
 
 def run(args: argparse.Namespace) -> int:
     robot, port = robot_and_port(args)
-    goals = _goals(args)
+    marker = check_marker_arguments(args, robot, port)
+    goals = [] if marker is not None else _goals(args)
     model, _ = _model(args, robot)
     names = [j.name for j in robot.learn_joints]
     batch = args.file is not None
@@ -205,6 +219,8 @@ def run(args: argparse.Namespace) -> int:
         reacher = Reacher(
             model, session.arm, tolerance=args.tolerance / 1000, max_moves=args.max_moves
         )
+        if marker is not None:
+            goals = [marker_goal(args, session, marker)]
         errors: list[float] = []
         world_errors: list[float] = []
         refused = 0
@@ -239,7 +255,10 @@ def run(args: argparse.Namespace) -> int:
                     if session.sensor != "world":  # otherwise it is the error above
                         text += f"\ntrue hand {world_mm:.2f} mm from the target (simulator)"
             print(json.dumps(report) if args.json else text)
-        if args.render and last is not None:
+        if args.render and session.sensor == "camera":
+            save_camera_picture(session, args.render, marker)
+            print(f"picture: {args.render}", file=sys.stderr)
+        elif args.render and last is not None:
             angles = dict(
                 zip(
                     [j.urdf_joint for j in robot.joints],

@@ -12,7 +12,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from hal.errors import NotConnectedError, OverloadError
-from nicu_arm.errors import PROJECT_ERRORS, SafetyLimitError
+from nicu_arm.errors import PROJECT_ERRORS, MarkerNotSeenError, SafetyLimitError
 
 __all__ = ["BabblingArm", "GuardedArm", "Sample"]
 
@@ -63,7 +63,9 @@ class GuardedArm:
     and counted the same way, but it says only that the target is infeasible, not that the arm is
     in trouble: it resets the run of failures and counts towards ``max_consecutive_refusals``
     instead. The methods end their current path or line on any ``None``, so an infeasible region
-    costs one skipped sample per path that runs into it.
+    costs one skipped sample per path that runs into it. A hand the camera did not see
+    (:class:`~nicu_arm.errors.MarkerNotSeenError`: out of view, occluded) is the same kind of
+    skip: the arm moved and is fine, only that region of the workspace is not measurable.
     """
 
     def __init__(
@@ -94,10 +96,10 @@ class GuardedArm:
             self.failures += 1
             kind = type(error).__name__
             self.skipped[kind] = self.skipped.get(kind, 0) + 1
-            if isinstance(error, SafetyLimitError):
+            if isinstance(error, SafetyLimitError | MarkerNotSeenError):
                 self.consecutive_failures = 0
                 self.consecutive_refusals += 1
-                log.info("move refused (%d in a row): %s", self.consecutive_refusals, error)
+                log.info("move not measured (%d in a row): %s", self.consecutive_refusals, error)
                 if self.consecutive_refusals >= self.max_consecutive_refusals:
                     raise
                 return None

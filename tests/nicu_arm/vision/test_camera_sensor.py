@@ -1,0 +1,103 @@
+"""The camera hand sensor on the simulator: the hand where the simulator has it, an unseen
+marker skipped and counted, a target marker found where it was put."""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Iterator
+
+import numpy as np
+import pytest
+
+from nicu_arm.errors import MarkerNotSeenError
+from nicu_arm.learning.environment import GuardedArm
+from nicu_arm.robot_config import RobotConfig, load_robot
+from nicu_arm.virtual_hardware import VirtualHardware, create_virtual_hardware
+from nicu_arm.vision.markers import MarkerSpec
+from nicu_arm.vision.sensor import CameraHandSensor
+from nicu_arm.vision.sim_camera import sim_camera_sensor
+
+
+def _small_camera(robot: RobotConfig) -> RobotConfig:
+    assert robot.camera is not None
+    return dataclasses.replace(
+        robot, camera=dataclasses.replace(robot.camera, width=640, height=480)
+    )
+
+
+@pytest.fixture
+def simulated() -> Iterator[tuple[RobotConfig, VirtualHardware, CameraHandSensor]]:
+    robot = _small_camera(load_robot("nicu"))
+    hardware = create_virtual_hardware(robot)
+    try:
+        yield robot, hardware, sim_camera_sensor(robot, hardware.camera())
+    finally:
+        hardware.close()
+
+
+def _pose(robot: RobotConfig, hardware: VirtualHardware, q: np.ndarray) -> None:
+    names = [j.urdf_joint for j in robot.learn_joints]
+    hardware.pybullet_world().set_joint_angles(dict(zip(names, q.tolist(), strict=True)))
+
+
+def test_the_camera_sees_the_hand_where_the_simulator_has_it(
+    simulated: tuple[RobotConfig, VirtualHardware, CameraHandSensor],
+) -> None:
+    robot, hardware, sensor = simulated
+    ranges = np.array([j.limits for j in robot.learn_joints])
+    rng = np.random.default_rng(3)
+    errors = []
+    for _ in range(20):
+        _pose(robot, hardware, rng.uniform(ranges[:, 0], ranges[:, 1]))
+        try:
+            sensed = sensor.hand_position(np.zeros(len(robot.joints)))
+        except MarkerNotSeenError:
+            continue
+        errors.append(np.linalg.norm(sensed - hardware.hand_position()) * 1000)
+    assert len(errors) >= 18
+    assert np.median(errors) < 5.0  # mm, at 640 x 480
+    assert sensor.unseen == 20 - len(errors)
+
+
+def test_a_hand_out_of_view_is_not_seen(
+    simulated: tuple[RobotConfig, VirtualHardware, CameraHandSensor],
+) -> None:
+    """At URDF zero the arm hangs beside the body, below the camera's view."""
+    _, _, sensor = simulated
+    with pytest.raises(MarkerNotSeenError, match="marker 7"):
+        sensor.hand_position(np.zeros(6))
+    assert sensor.unseen == 1
+
+
+def test_a_target_marker_is_found_where_it_was_put(
+    simulated: tuple[RobotConfig, VirtualHardware, CameraHandSensor],
+) -> None:
+    _, hardware, sensor = simulated
+    target = MarkerSpec("DICT_4X4_50", 3, 0.05)
+    placed = np.array([0.2, -0.3, 0.05])
+    hardware.camera().place_marker(target, placed)
+    pose = sensor.marker_pose(target)
+    assert np.linalg.norm(pose[:3, 3] - placed) < 0.005
+    to_camera = sensor.camera_pose[:3, 3] - placed
+    assert pose[:3, 2] @ to_camera / np.linalg.norm(to_camera) > 0.95
+    picture = sensor.picture([sensor.marker, target])
+    assert picture.shape == (480, 640, 3)
+
+
+class _Unseen:
+    """An arm whose hand the camera never sees."""
+
+    joint_ranges = np.array([[-1.0, 1.0]] * 4)
+    home = np.zeros(4)
+
+    def move(self, q: np.ndarray) -> np.ndarray:
+        raise MarkerNotSeenError("marker 7 not found")
+
+
+def test_unseen_samples_are_skipped_and_counted_without_stopping_the_run() -> None:
+    """Far more than max_consecutive_failures samples in a row: an unseen region of the
+    workspace says nothing about the arm's health."""
+    guard = GuardedArm(_Unseen(), max_consecutive_failures=10)
+    assert all(guard.move(np.zeros(4)) is None for _ in range(50))
+    assert guard.failures == 50
+    assert guard.skipped == {"MarkerNotSeenError": 50}
