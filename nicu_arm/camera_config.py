@@ -37,7 +37,7 @@ class CameraConfig:
     marker: MarkerConfig
     width: int = 1280
     height: int = 960
-    vertical_fov_deg: float = 75.0
+    vertical_fov_deg: float = 80.0
     noise_std: float = 2.0
     blur_sigma_px: float = 0.5
 

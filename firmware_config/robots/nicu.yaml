@@ -60,7 +60,7 @@ camera:
   link: head_camera
   width: 1280
   height: 960
-  vertical_fov_deg: 75
+  vertical_fov_deg: 80
   noise_std: 2.0
   blur_sigma_px: 0.5
   marker: {dictionary: DICT_4X4_50, id: 7, size_m: 0.05, xyz: [0.06, 0, 0.03], rpy: [0.785398, 0, 1.570796]}

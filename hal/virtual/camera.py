@@ -196,6 +196,9 @@ class SimulatedCamera:
         self.far_m = far_m
         self.quads: list[TexturedQuad] = []
         self._rng = np.random.default_rng(degradation.seed)
+        shape = (intrinsics.height, intrinsics.width, 3)
+        self._canvas = np.full(shape, BACKGROUND_RGB, dtype=np.uint8)  # reused frame to frame
+        self._drawn: list[_Window] = []
         world.hide_link(world.parent_link(link))
 
     def add_quad(self, link: str, mount: np.ndarray, side_m: float, texture: Path) -> TexturedQuad:
@@ -217,21 +220,27 @@ class SimulatedCamera:
         window = _Window(0, 0, size.width, size.height)
         return self._degrade(self._render(window, self.pose()))
 
-    def capture_markers(self, margin: float = 0.1, margin_px: int = 6) -> np.ndarray:
-        """The view now, rendered only in windows around the quads: each quad's projected
-        outline grown by ``margin`` of its size and ``margin_px`` pixels on every side. RGB,
-        (height, width, 3), uint8; background colour outside the windows."""
-        size = self.intrinsics
-        canvas = np.full((size.height, size.width, 3), BACKGROUND_RGB, dtype=np.uint8)
+    def capture_markers(
+        self, margin: float = 0.1, margin_px: int = 6
+    ) -> tuple[np.ndarray, list[tuple[int, int, int, int]]]:
+        """The view now, rendered only in windows around the quads in view: each quad's
+        projected outline grown by ``margin`` of its size and ``margin_px`` pixels on every side.
+        Returns the frame (RGB, (height, width, 3), uint8; background colour outside the
+        windows) and the windows as (x, y, width, height) in pixels."""
+        canvas = self._canvas
+        for window in self._drawn:  # back to background where the last frame drew
+            canvas[window.slices()] = BACKGROUND_RGB
         pose = self.pose()
         for quad in self.quads:
             quad.follow()
-        for quad in self.quads:
-            window = self._window(quad, pose, margin, margin_px)
-            if window is not None:
-                rows, columns = window.slices()
-                canvas[rows, columns] = self._degrade(self._render(window, pose))
-        return canvas
+        self._drawn = [
+            window
+            for window in (self._window(quad, pose, margin, margin_px) for quad in self.quads)
+            if window is not None
+        ]
+        for window in self._drawn:
+            canvas[window.slices()] = self._degrade(self._render(window, pose))
+        return canvas.copy(), [(w.x, w.y, w.width, w.height) for w in self._drawn]
 
     def _window(
         self, quad: TexturedQuad, pose: np.ndarray, margin: float, margin_px: int
@@ -288,8 +297,9 @@ class SimulatedCamera:
         if degradation.blur_sigma_px > 0:
             image = cv2.GaussianBlur(image, (0, 0), degradation.blur_sigma_px)
         if degradation.noise_std > 0:
-            noise = self._rng.normal(0.0, degradation.noise_std, image.shape)
-            image = np.clip(image + noise, 0, 255).astype(np.uint8)
+            noise = self._rng.standard_normal(image.shape, dtype=np.float32)
+            noisy = image + np.float32(degradation.noise_std) * noise
+            image = np.clip(noisy, 0, 255, out=noisy).astype(np.uint8)
         return image
 
 

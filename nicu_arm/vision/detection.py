@@ -15,7 +15,10 @@ import numpy as np
 
 from nicu_arm.vision.markers import MarkerSpec, aruco_dictionary
 
-__all__ = ["MarkerDetector", "MarkerPose", "draw_detections"]
+__all__ = ["MarkerDetector", "MarkerPose", "Regions", "draw_detections"]
+
+Regions = list[tuple[int, int, int, int]] | None
+"""Where in an image to look: (x, y, width, height) pixel rectangles, or ``None``: everywhere."""
 
 
 @dataclass(frozen=True)
@@ -59,16 +62,21 @@ class MarkerDetector:
         self.camera_matrix = np.asarray(camera_matrix, dtype=float)
         self.distortion = np.zeros(5) if distortion is None else np.asarray(distortion, float)
 
-    def detect(self, image: np.ndarray) -> dict[int, np.ndarray]:
-        """The markers found: corners (4, 2) in pixels by marker id (a marker seen twice: the
-        first)."""
-        grey = image if image.ndim == 2 else cv2.cvtColor(image, cv2.COLOR_RGB2GRAY)
-        corners, ids, _ = self._detector.detectMarkers(grey)
+    def detect(self, image: np.ndarray, regions: Regions = None) -> dict[int, np.ndarray]:
+        """The markers found: corners (4, 2) in pixels of ``image`` by marker id (a marker seen
+        twice: the first). ``regions`` (x, y, width, height) pixels: look only there (the rest
+        of the image holds nothing); ``None``: the whole image."""
+        height, width = image.shape[:2]
         found: dict[int, np.ndarray] = {}
-        if ids is None:
-            return found
-        for marker_corners, marker_id in zip(corners, ids.reshape(-1), strict=True):
-            found.setdefault(int(marker_id), np.asarray(marker_corners, float).reshape(4, 2))
+        for x, y, w, h in regions if regions is not None else [(0, 0, width, height)]:
+            crop = image[y : y + h, x : x + w]
+            grey = crop if crop.ndim == 2 else cv2.cvtColor(crop, cv2.COLOR_RGB2GRAY)
+            corners, ids, _ = self._detector.detectMarkers(grey)
+            if ids is None:
+                continue
+            for marker_corners, marker_id in zip(corners, ids.reshape(-1), strict=True):
+                where = np.asarray(marker_corners, float).reshape(4, 2) + np.array([x, y])
+                found.setdefault(int(marker_id), where)
         return found
 
     def pose(self, marker: MarkerSpec, corners: np.ndarray) -> MarkerPose:
@@ -93,9 +101,12 @@ class MarkerDetector:
         error = float(np.sqrt(np.mean(np.sum((projected.reshape(4, 2) - corners) ** 2, axis=1))))
         return MarkerPose(marker.marker_id, np.asarray(corners, float), pose, error)
 
-    def find(self, image: np.ndarray, marker: MarkerSpec) -> MarkerPose | None:
-        """The pose of ``marker`` in ``image``, or ``None`` when it is not seen."""
-        corners = self.detect(image).get(marker.marker_id)
+    def find(
+        self, image: np.ndarray, marker: MarkerSpec, regions: Regions = None
+    ) -> MarkerPose | None:
+        """The pose of ``marker`` in ``image`` (in ``regions``, see :meth:`detect`), or
+        ``None`` when it is not seen."""
+        corners = self.detect(image, regions).get(marker.marker_id)
         return None if corners is None else self.pose(marker, corners)
 
 

@@ -19,7 +19,7 @@ import numpy as np
 from nicu_arm.camera_config import MarkerConfig
 from nicu_arm.errors import MarkerNotSeenError
 from nicu_arm.kinematics import rpy_matrix
-from nicu_arm.vision.detection import MarkerDetector, MarkerPose, draw_detections
+from nicu_arm.vision.detection import MarkerDetector, MarkerPose, Regions, draw_detections
 from nicu_arm.vision.markers import MarkerSpec
 
 __all__ = ["CameraHandSensor", "FrameSource", "marker_mount", "marker_spec", "save_picture"]
@@ -28,8 +28,9 @@ __all__ = ["CameraHandSensor", "FrameSource", "marker_mount", "marker_spec", "sa
 class FrameSource(Protocol):
     """Where images come from (RGB uint8, (H, W, 3))."""
 
-    def capture(self) -> np.ndarray:
-        """A frame for detection (the simulator may render only around its markers)."""
+    def capture(self) -> tuple[np.ndarray, Regions]:
+        """A frame for detection and where in it to look (``None``: everywhere; the simulator
+        renders only around its markers)."""
         ...
 
     def view(self) -> np.ndarray:
@@ -76,8 +77,8 @@ class CameraHandSensor:
 
     def hand_position(self, joints: np.ndarray) -> np.ndarray:
         """The hand link's origin (3,), metres, base frame; the joints are not used."""
-        image = self.source.capture()
-        seen = self.detector.find(image, self.marker)
+        image, regions = self.source.capture()
+        seen = self.detector.find(image, self.marker, regions)
         self.last = (image, [] if seen is None else [seen])
         if seen is None:
             self.unseen += 1
@@ -91,8 +92,8 @@ class CameraHandSensor:
         """Another ``marker`` in view: its frame in the base frame (4, 4), metres (its centre
         and, in the third column, the normal out of its face); :class:`MarkerNotSeenError`
         when it is not found."""
-        image = self.source.capture()
-        seen = self.detector.find(image, marker)
+        image, regions = self.source.capture()
+        seen = self.detector.find(image, marker, regions)
         self.last = (image, [] if seen is None else [seen])
         if seen is None:
             raise MarkerNotSeenError(

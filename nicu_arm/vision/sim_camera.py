@@ -21,7 +21,7 @@ from nicu_arm.camera_config import CameraConfig
 from nicu_arm.errors import CameraError
 from nicu_arm.kinematics import Kinematics
 from nicu_arm.robot_config import RobotConfig
-from nicu_arm.vision.detection import MarkerDetector
+from nicu_arm.vision.detection import MarkerDetector, Regions
 from nicu_arm.vision.markers import MarkerSpec
 from nicu_arm.vision.sensor import CameraHandSensor, marker_mount, marker_spec
 
@@ -82,7 +82,7 @@ class SimCameraRig:
             self.marker.write_picture(self._scratch / f"marker-{self.marker.marker_id}.png"),
         )
 
-    def capture(self) -> np.ndarray:
+    def capture(self) -> tuple[np.ndarray, Regions]:
         return self.camera.capture_markers()
 
     def view(self) -> np.ndarray:

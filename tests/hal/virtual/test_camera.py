@@ -70,7 +70,8 @@ def test_a_quad_appears_where_the_pinhole_projects_it(world: PyBulletWorld, tmp_
     dark = np.argwhere(near) + np.array([y - 30, x - 30])
     assert 200 < len(dark) < 400
     np.testing.assert_allclose(dark.mean(axis=0)[::-1], expected[:2], atol=1.0)
-    windows = camera.capture_markers()
+    windows, where = camera.capture_markers()
+    assert len(where) == 1
     drawn = (windows != 255).any(axis=2)
     assert drawn.sum() > 100
     np.testing.assert_array_equal(windows[drawn], whole[drawn])
