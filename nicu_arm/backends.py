@@ -95,7 +95,9 @@ class Backend:
         kind = kind or self.default_sensor
         if kind == "kinematic":
             return KinematicHandSensor(self.robot)
-        raise UsageError(f"--sensor {kind} needs the simulator; a real arm has --sensor kinematic")
+        raise UsageError(
+            f"--sensor {kind} needs the simulator; a real arm has --sensor kinematic or camera"
+        )
 
     def calibration(self, bus: Bus, file: Path | None) -> tuple[Calibration, Path]:
         """The calibration in ``file`` or the backend's default file, and its path."""
@@ -118,6 +120,13 @@ class SerialBackend(Backend):
     def calibration(self, bus: Bus, file: Path | None) -> tuple[Calibration, Path]:
         path = self._default_file(file)
         return load_calibration(path), path
+
+    def hand_sensor(self, kind: SensorName | None = None) -> HandSensor:
+        if (kind or self.default_sensor) == "camera":
+            from nicu_arm.vision.real_camera import real_camera_sensor  # OpenCV, when seeing
+
+            return real_camera_sensor(self.robot, self.name)
+        return super().hand_sensor(kind)
 
 
 class SimBackend(Backend):
@@ -216,17 +225,25 @@ def open_session(
             )
         checker = CollisionChecker(robot) if collision_check else None
         policy = SafetyPolicy(robot, calibration, checker)
-        arm = Arm(
-            robot,
-            bus,
-            calibration,
-            policy,
-            backend.hand_sensor(sensor),
-            wait=backend.wait,
-            clock=backend.clock,
-            moving_speed=backend.moving_speed,
-        )
-        with arm:
-            yield Session(arm, bus, backend, calibration, path, sensor or backend.default_sensor)
+        hand_sensor = backend.hand_sensor(sensor)
+        try:
+            arm = Arm(
+                robot,
+                bus,
+                calibration,
+                policy,
+                hand_sensor,
+                wait=backend.wait,
+                clock=backend.clock,
+                moving_speed=backend.moving_speed,
+            )
+            with arm:
+                yield Session(
+                    arm, bus, backend, calibration, path, sensor or backend.default_sensor
+                )
+        finally:
+            close = getattr(hand_sensor, "close", None)  # a camera the sensor owns
+            if close is not None:
+                close()
         if checker is not None:
             checker.close()

@@ -39,9 +39,19 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _subcommand_modules() -> list[ModuleType]:
-    from nicu_arm.cli import babble, calibrate, configure, reach, scan, status, sweep, virtual_bus
+    from nicu_arm.cli import (
+        babble,
+        calibrate,
+        calibrate_camera,
+        configure,
+        reach,
+        scan,
+        status,
+        sweep,
+        virtual_bus,
+    )
 
-    return [babble, reach, calibrate, scan, status, configure, virtual_bus, sweep]
+    return [babble, reach, calibrate, calibrate_camera, scan, status, configure, virtual_bus, sweep]
 
 
 def build_parser() -> argparse.ArgumentParser:

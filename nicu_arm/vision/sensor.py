@@ -10,6 +10,7 @@ found raises :class:`~nicu_arm.errors.MarkerNotSeenError`: the learner skips and
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Protocol
 
@@ -56,7 +57,7 @@ class CameraHandSensor:
     of ``source``; ``camera_pose`` (4, 4) is the camera's optical frame in the base frame.
 
     ``unseen`` counts the frames in which the marker was not found; :attr:`last` is the latest
-    frame and the marker poses found in it (for a picture).
+    frame and the marker poses found in it. ``release`` is called by :meth:`close`.
     """
 
     def __init__(
@@ -66,8 +67,10 @@ class CameraHandSensor:
         marker: MarkerSpec,
         mount: np.ndarray,
         camera_pose: np.ndarray,
+        release: Callable[[], None] | None = None,
     ) -> None:
         self.source = source
+        self._release = release
         self.detector = detector
         self.marker = marker
         self.camera_pose = np.asarray(camera_pose, dtype=float)
@@ -100,6 +103,13 @@ class CameraHandSensor:
                 f"marker {marker.marker_id} ({marker.dictionary}) not found in the camera's image"
             )
         return self.camera_pose @ seen.pose
+
+    def close(self) -> None:
+        """Release the camera if this sensor owns it (a real one; the simulator's closes with
+        the simulator)."""
+        if self._release is not None:
+            self._release()
+            self._release = None
 
     def picture(self, markers: list[MarkerSpec]) -> np.ndarray:
         """A whole frame now, with ``markers`` (those found) outlined and their axes drawn."""

@@ -13,6 +13,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
+import cv2
 import numpy as np
 
 from hal.virtual.camera import CameraIntrinsics, ImageDegradation, SimulatedCamera
@@ -22,6 +23,7 @@ from nicu_arm.errors import CameraError
 from nicu_arm.kinematics import Kinematics
 from nicu_arm.robot_config import RobotConfig
 from nicu_arm.vision.detection import MarkerDetector, Regions
+from nicu_arm.vision.intrinsics import BoardSpec
 from nicu_arm.vision.markers import MarkerSpec
 from nicu_arm.vision.sensor import CameraHandSensor, marker_mount, marker_spec
 
@@ -106,6 +108,16 @@ class SimCameraRig:
         mount[:3, 3] = centre
         picture = marker.write_picture(self._scratch / f"target-{marker.marker_id}.png")
         self.camera.add_quad(self.robot.base_link, mount, marker.printed_side_m, picture)
+
+    def hold_board(self, board: BoardSpec) -> None:
+        """Put a ChArUco ``board`` in the hand, 5 mm in front of the hand's marker (which it
+        hides), for calibrating the intrinsics."""
+        mount = marker_mount(camera_config(self.robot).marker)
+        mount[:3, 3] += 0.005 * mount[:3, 2]
+        path = self._scratch / "board.png"
+        if not cv2.imwrite(str(path), board.picture()):
+            raise CameraError(f"could not write the board picture {path}")
+        self.camera.add_quad(self.robot.hand_link, mount, board.printed_side_m, path)
 
     def close(self) -> None:
         shutil.rmtree(self._scratch, ignore_errors=True)
