@@ -14,6 +14,7 @@ from typing import Any
 from nicu_arm.atomic import remove_stale_temporaries
 from nicu_arm.backends import open_session
 from nicu_arm.cli.hyper import method_and_hyper
+from nicu_arm.cli.marker_goal import save_camera_picture
 from nicu_arm.cli.options import (
     add_port_arguments,
     add_robot_argument,
@@ -122,6 +123,13 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     add_progress_argument(parser)
     add_world_arguments(parser)
     add_sensor_argument(parser)
+    parser.add_argument(
+        "--render",
+        type=Path,
+        metavar="FILE.png",
+        help="with --sensor camera: save the camera's view at the end of the run, the hand's "
+        "marker outlined and its axes drawn (x red, y green, z blue)",
+    )
     parser.set_defaults(run=run)
 
 
@@ -238,6 +246,8 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("give --samples (the run's total) or --more N, not both")
     if (args.resume or args.more is not None) and args.hyper is not None:
         raise UsageError("a continued run keeps its own hyper-parameters: drop --hyper")
+    if args.render is not None and args.sensor != "camera":
+        raise UsageError("--render shows the camera's view: it needs --sensor camera")
     method_name, hyper = method_and_hyper(args)
     port = world_port(port, args)
     out, continuing = _run_dir(args, robot.name, method_name)
@@ -303,6 +313,8 @@ def run(args: argparse.Namespace) -> int:
                 failure = error
         babbling.save_checkpoint(out)
         weights = write_outputs(babbling, out, robot, arm.joint_names, calibration, request)
+        if args.render is not None:
+            save_camera_picture(session, args.render, None)
     if failure is not None:
         print(
             f"stopped at {babbling.samples} samples; checkpoint and weights saved in {out}",

@@ -19,7 +19,10 @@ def test_babble_with_the_camera_records_the_sensor_and_counts_unseen_samples(
 ) -> None:
     out = tmp_path / "run"
     args = ["babble", "--samples", "60", "--method", "thesis", "--out", str(out)]
-    assert main([*args, "--sensor", "camera"]) == 0
+    picture = tmp_path / "view.png"
+    assert main([*args, "--sensor", "camera", "--render", str(picture)]) == 0
+    image = cv2.imread(str(picture))
+    assert image is not None and image.shape[:2] == (960, 1280)
     run = json.loads((out / "run.json").read_text())
     assert run["sensor"] == "camera"
     assert load_model(out / "weights.npz").meta["sensor"] == "camera"
@@ -58,6 +61,11 @@ def test_reach_a_marker_the_camera_sees(
     assert result["world_error_mm"] < 10.0
     image = cv2.imread(str(picture))
     assert image is not None and image.shape[:2] == (960, 1280)
+
+
+def test_babble_render_needs_the_camera(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["babble", "--samples", "5", "--render", str(tmp_path / "v.png")]) == 2
+    assert "needs --sensor camera" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize(
