@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -18,7 +19,9 @@ from nicu_arm.backends import Session
 from nicu_arm.errors import UsageError
 from nicu_arm.robot_config import RobotConfig
 from nicu_arm.sim_port import is_sim_port
-from nicu_arm.vision.markers import MarkerSpec
+
+if TYPE_CHECKING:
+    from nicu_arm.vision.markers import MarkerSpec
 
 __all__ = [
     "add_marker_arguments",
@@ -77,6 +80,8 @@ def check_marker_arguments(
             raise UsageError(f"--target-at {args.target_at} is not a finite point (metres)")
     if robot.camera is None:
         raise UsageError(f"robot {robot.name!r} has no camera: add a camera: section to its config")
+    from nicu_arm.vision.markers import MarkerSpec  # OpenCV, only when seeing
+
     hand = robot.camera.marker
     if args.marker == hand.marker_id:
         raise UsageError(f"marker {args.marker} is the one on the hand: pick another --marker ID")
