@@ -7,8 +7,9 @@ Both build the same stack (``Bus`` on ``dynamixel_sdk`` → MX drivers → calib
                    :class:`SimBackend` (``sim:...``)  :class:`SerialBackend` (a device)
 ================== ================================== =====================================
 time between polls the virtual bus's simulated clock  ``time.sleep`` / ``time.monotonic``
-hand sensor        the simulator's truth (world), or  URDF forward kinematics (kinematic)
-                   kinematic on request
+hand sensor        the simulator's truth (world), or  URDF forward kinematics (kinematic),
+                   kinematic or the simulated camera  or the camera placed by
+                   on request (camera)                ``calibrate-camera`` (camera)
 moving speed       ``safety.moving_speed``            ``safety.serial_moving_speed``
 calibration        made unattended if missing; the    must exist (``nicu-arm calibrate``)
                    fresh servos get firmware limits
@@ -56,8 +57,8 @@ __all__ = [
 _log = logging.getLogger(__name__)
 
 BackendName = Literal["sim", "serial"]
-SensorName = Literal["world", "kinematic"]
-SENSORS: tuple[SensorName, ...] = ("world", "kinematic")
+SensorName = Literal["world", "kinematic", "camera"]
+SENSORS: tuple[SensorName, ...] = ("world", "kinematic", "camera")
 
 
 def sim_calibration(robot: RobotConfig, hardware: VirtualHardware, bus: Bus) -> Calibration:
@@ -94,7 +95,9 @@ class Backend:
         kind = kind or self.default_sensor
         if kind == "kinematic":
             return KinematicHandSensor(self.robot)
-        raise UsageError(f"--sensor {kind} needs the simulator; a real arm has --sensor kinematic")
+        raise UsageError(
+            f"--sensor {kind} needs the simulator; a real arm has --sensor kinematic or camera"
+        )
 
     def calibration(self, bus: Bus, file: Path | None) -> tuple[Calibration, Path]:
         """The calibration in ``file`` or the backend's default file, and its path."""
@@ -118,6 +121,13 @@ class SerialBackend(Backend):
         path = self._default_file(file)
         return load_calibration(path), path
 
+    def hand_sensor(self, kind: SensorName | None = None) -> HandSensor:
+        if (kind or self.default_sensor) == "camera":
+            from nicu_arm.vision.real_camera import real_camera_sensor  # OpenCV, when seeing
+
+            return real_camera_sensor(self.robot, self.name)
+        return super().hand_sensor(kind)
+
 
 class SimBackend(Backend):
     """The simulator behind a ``sim:`` port: simulated time, the true hand, a calibration made
@@ -132,8 +142,13 @@ class SimBackend(Backend):
         self.hardware = hardware
 
     def hand_sensor(self, kind: SensorName | None = None) -> HandSensor:
-        if (kind or self.default_sensor) == "world":
+        kind = kind or self.default_sensor
+        if kind == "world":
             return WorldHandSensor(self.hardware)
+        if kind == "camera":
+            from nicu_arm.vision.sim_camera import sim_camera_sensor  # OpenCV, only when seeing
+
+            return sim_camera_sensor(self.robot, self.hardware.camera())
         return super().hand_sensor(kind)
 
     def calibration(self, bus: Bus, file: Path | None) -> tuple[Calibration, Path]:
@@ -215,17 +230,25 @@ def open_session(
             )
         checker = CollisionChecker(robot) if collision_check else None
         policy = SafetyPolicy(robot, calibration, checker)
-        arm = Arm(
-            robot,
-            bus,
-            calibration,
-            policy,
-            backend.hand_sensor(sensor),
-            wait=backend.wait,
-            clock=backend.clock,
-            moving_speed=backend.moving_speed,
-        )
-        with arm:
-            yield Session(arm, bus, backend, calibration, path, sensor or backend.default_sensor)
+        hand_sensor = backend.hand_sensor(sensor)
+        try:
+            arm = Arm(
+                robot,
+                bus,
+                calibration,
+                policy,
+                hand_sensor,
+                wait=backend.wait,
+                clock=backend.clock,
+                moving_speed=backend.moving_speed,
+            )
+            with arm:
+                yield Session(
+                    arm, bus, backend, calibration, path, sensor or backend.default_sensor
+                )
+        finally:
+            close = getattr(hand_sensor, "close", None)  # a camera the sensor owns
+            if close is not None:
+                close()
         if checker is not None:
             checker.close()

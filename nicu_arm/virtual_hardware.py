@@ -21,8 +21,9 @@ import shutil
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -39,6 +40,9 @@ from nicu_arm.robot_config import JointConfig, RobotConfig, load_robot
 from nicu_arm.sensing import KinematicHandSensor
 from nicu_arm.sim_port import Physics, SimSpec
 from nicu_arm.world_urdf import write_world_urdf
+
+if TYPE_CHECKING:
+    from nicu_arm.vision.sim_camera import SimCameraRig
 
 __all__ = [
     "SimPort",
@@ -85,6 +89,7 @@ class VirtualHardware:
     ``world_urdf`` is the URDF the world was built from: the robot's on kinematic joints; on
     PyBullet its copy in ``scratch`` (a directory removed on close) with the joints no servo
     drives welded and the reality gap, if any (:func:`~nicu_arm.world_urdf.write_world_urdf`).
+    The camera (:meth:`camera`) is built when first asked for.
     """
 
     robot: RobotConfig
@@ -93,6 +98,7 @@ class VirtualHardware:
     world_urdf: Path
     gap: RealityGap | None = None
     scratch: Path | None = None
+    _camera: SimCameraRig | None = field(default=None, init=False, repr=False)
 
     def pybullet_world(self) -> PyBulletWorld:
         """The PyBullet world; a clear error on kinematic hardware."""
@@ -121,7 +127,18 @@ class VirtualHardware:
         """Forward kinematics of the robot's URDF, read once (kinematic joints only)."""
         return KinematicHandSensor(self.robot)
 
+    def camera(self) -> SimCameraRig:
+        """The robot's camera in the PyBullet world, with the marker on the hand (built the
+        first time; see :mod:`nicu_arm.vision.sim_camera`)."""
+        if self._camera is None:
+            from nicu_arm.vision.sim_camera import SimCameraRig  # OpenCV, only when seeing
+
+            self._camera = SimCameraRig(self.robot, self.pybullet_world())
+        return self._camera
+
     def close(self) -> None:
+        if self._camera is not None:
+            self._camera.close()
         if isinstance(self.world, PyBulletWorld):
             self.world.close()
         if self.scratch is not None:
