@@ -349,17 +349,17 @@ class PyBulletWorld:
     # -- geometry, obstacles -----------------------------------------------------------------
 
     def link_position(self, link_name: str) -> np.ndarray:
-        """World position (m) of a URDF link's frame origin, shape (3,)."""
+        """World position (m) of a URDF link's frame origin (the root's too), shape (3,)."""
+        if self._link_of(link_name) == -1:
+            return self.link_pose(link_name)[:3, 3]
         if self.before_access is not None:
             self.before_access()
-        index = self._link_of(link_name)
-        cid = self.client_id
-        if index == -1:
-            position = p.getBasePositionAndOrientation(self.body_id, physicsClientId=cid)[0]
-        else:
-            position = p.getLinkState(
-                self.body_id, index, computeForwardKinematics=True, physicsClientId=cid
-            )[4]
+        position = p.getLinkState(
+            self.body_id,
+            self._link_of(link_name),
+            computeForwardKinematics=True,
+            physicsClientId=self.client_id,
+        )[4]
         return np.asarray(position, dtype=float)
 
     def _link_of(self, link_name: str) -> int:

@@ -417,3 +417,9 @@ def test_backlash_lets_the_link_rest_half_the_play_off_on_the_loaded_side(
         assert math.copysign(1.0, offset) == -math.copysign(1.0, state.torque)  # on the load's side
         offsets.append(offset)
     assert offsets[0] * offsets[1] < 0
+
+
+def test_the_root_link_is_at_its_urdf_frame_not_its_centre_of_mass() -> None:
+    with PyBulletWorld(NICU_URDF) as w:  # NICU's base_link has its centre of mass off its origin
+        np.testing.assert_allclose(w.link_position(w.base_link), [0, 0, 0], atol=1e-9)
+        np.testing.assert_allclose(w.link_pose(w.base_link), np.eye(4), atol=1e-9)
