@@ -9,7 +9,7 @@ import threading
 from pathlib import Path
 from types import FrameType
 
-from nicu_arm.cli.options import add_robot_argument, sim_spec
+from nicu_arm.cli.options import add_robot_argument, add_world_arguments, sim_spec
 from nicu_arm.errors import UsageError
 from nicu_arm.render import render_world
 from nicu_arm.robot_config import load_robot
@@ -28,7 +28,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
             "(in the robot's protocol, 1.0 or 2.0, at its baud rate) as you would /dev/ttyUSB0. "
             "Serves until "
             "SIGINT (Ctrl-C) or SIGTERM. What to serve is a sim: port string (--port) or, "
-            "spelled out, --robot, --physics, --faults and --gui."
+            "spelled out, --robot, --physics, --faults, --reality-gap and --gui."
         ),
     )
     parser.add_argument(
@@ -64,16 +64,26 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="inject seeded faults, e.g. 'drop=0.01,corrupt=0.001,unplug=13@2.0-3.5,seed=7' "
         "(probabilities per reply; ID@T0-T1 windows in simulated seconds; see hal.virtual.faults)",
     )
+    add_world_arguments(parser, faults=False)
     parser.set_defaults(run=run)
 
 
 def _spec(args: argparse.Namespace) -> SimSpec:
-    """The simulator to serve: from --port, or from --robot, --physics, --faults and --gui."""
-    spelled_out = [args.robot, args.physics, args.faults, args.gui or None]
+    """The simulator to serve: from --port, or from --robot, --physics, --faults, --reality-gap
+    and --gui."""
+    spelled_out = [args.robot, args.physics, args.faults, args.reality_gap, args.gui or None]
     if args.port is None:
-        return SimSpec(args.robot or "nicu", args.physics or "pybullet", args.faults, args.gui)
+        return SimSpec(
+            args.robot or "nicu",
+            args.physics or "pybullet",
+            args.faults,
+            args.gui,
+            args.reality_gap,
+        )
     if any(option is not None for option in spelled_out):
-        raise UsageError("give --port sim:... or --robot/--physics/--faults/--gui, not both")
+        raise UsageError(
+            "give --port sim:... or --robot/--physics/--faults/--reality-gap/--gui, not both"
+        )
     return sim_spec(args.port, "virtual-bus")
 
 

@@ -22,6 +22,8 @@ from nicu_arm.cli import EXIT_FAILURE, EXIT_USAGE, main
         (["scan", "--port", "sim:nicu?physics=fast"], "physics"),
         (["reach", "0.1", "0", "0", "--port", "sim:nicu", "--robot", "suralp"], "simulates"),
         (["virtual-bus", "--port", "sim:nicu", "--physics", "kinematic"], "not both"),
+        (["virtual-bus", "--port", "sim:nicu", "--reality-gap", "links=0.01"], "not both"),
+        (["virtual-bus", "--physics", "kinematic", "--reality-gap", "links=0.01"], "pybullet"),
     ],
 )
 def test_usage_errors_exit_2(
