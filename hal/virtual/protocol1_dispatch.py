@@ -40,7 +40,6 @@ from hal.errors import AngleLimitError, InstructionError, RangeError, ServoCheck
 from hal.packet_stream import InstructionPacket, ParsedPacket
 from hal.protocol1 import (
     ACTION,
-    BROADCAST_ID,
     BULK_READ,
     FACTORY_RESET,
     PING,
@@ -51,6 +50,7 @@ from hal.protocol1 import (
     bulk_read_entries,
     encode_status,
 )
+from hal.virtual.dispatch import InstructionDispatch
 from hal.virtual.firmware import Firmware
 from hal.virtual.memory import WriteCheck
 from hal.virtual.reply_order import ReplyOrder
@@ -79,15 +79,13 @@ def reply_order(packet: InstructionPacket) -> ReplyOrder | None:
     return ReplyOrder([entry.servo_id for entry in bulk_read_entries(packet.params) or ()], True)
 
 
-class Protocol1Dispatch:
+class Protocol1Dispatch(InstructionDispatch):
     """The Protocol 1.0 instruction set of one servo running ``firmware``."""
 
+    reads = (READ, BULK_READ)
+
     def __init__(self, firmware: Firmware) -> None:
-        self._firmware = firmware
-        self._image = firmware.image
-        self._memory = firmware.image.data
-        self._id_at = self._image.unsigned_at("id", 1)
-        self._return_level_at = self._image.unsigned_at("status_return_level", 1)
+        super().__init__(firmware)
         self._bulk_entries: dict[bytes, tuple[int, int] | None] = {}  # BULK_READ params -> own
 
     def handle(self, packet: ParsedPacket | InstructionPacket, now: float) -> bytes | None:
@@ -96,41 +94,26 @@ class Protocol1Dispatch:
         Returns the status packet's bytes, or None when the servo stays silent (another ID,
         broadcast, Status Return Level, no power). Never raises for any packet content.
         """
-        firmware = self._firmware
-        if not firmware.powered:
+        addressed = self._addressed(packet, now)
+        if addressed is None:
             return None
-        if isinstance(packet, ParsedPacket):
-            checksum_ok, instruction = packet.checksum_ok, packet.packet
-        else:
-            checksum_ok, instruction = True, packet
-        own_id = self._memory[self._id_at]
-        broadcast = instruction.servo_id == BROADCAST_ID
-        if not broadcast and instruction.servo_id != own_id:
-            return None
-        firmware.now = now
-        return_level = self._memory[self._return_level_at]
-        if checksum_ok:
+        instruction, broadcast = addressed.instruction, addressed.broadcast
+        answers = self._answers(instruction.instruction)  # the level before the instruction
+        if addressed.check_ok:
             result = self._execute(instruction, broadcast)
         else:
             result = (ServoChecksumError.bit, b"")
         if result is None:
             return None
         error, params = result
+        firmware = self._firmware
         error |= firmware.condition_bits()
         firmware.apply_shutdown(error)
         if broadcast and instruction.instruction != BULK_READ:
             return None
-        if not self._answers(instruction.instruction, return_level):
+        if not answers:
             return None
-        return encode_status(own_id, error, params)
-
-    @staticmethod
-    def _answers(instruction: int, return_level: int) -> bool:
-        if instruction == PING:
-            return True
-        if instruction in (READ, BULK_READ):
-            return return_level >= 1
-        return return_level >= 2
+        return encode_status(addressed.own_id, error, params)
 
     def _execute(self, packet: InstructionPacket, broadcast: bool) -> tuple[int, bytes] | None:
         """(error bits, reply parameters), or None for no status packet at all."""

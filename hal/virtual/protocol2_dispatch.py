@@ -45,7 +45,6 @@ from hal.protocol2 import (
     ACCESS_ERROR,
     ACTION,
     ALERT_BIT,
-    BROADCAST_ID,
     BULK_READ,
     BULK_WRITE,
     CRC_ERROR,
@@ -70,6 +69,7 @@ from hal.protocol2 import (
     sync_read_request,
     sync_write_entries,
 )
+from hal.virtual.dispatch import InstructionDispatch
 from hal.virtual.firmware import Firmware
 from hal.virtual.memory import WriteCheck
 from hal.virtual.reply_order import ReplyOrder
@@ -116,15 +116,13 @@ def _word(data: bytes, at: int) -> int:
     return data[at] | data[at + 1] << 8
 
 
-class Protocol2Dispatch:
+class Protocol2Dispatch(InstructionDispatch):
     """The Protocol 2.0 instruction set of one servo running ``firmware``."""
 
+    reads = _READS
+
     def __init__(self, firmware: Firmware) -> None:
-        self._firmware = firmware
-        self._image = firmware.image
-        self._memory = firmware.image.data
-        self._id_at = self._image.unsigned_at("id", 1)
-        self._return_level_at = self._image.unsigned_at("status_return_level", 1)
+        super().__init__(firmware)
         self._torque_enable_at = self._image.unsigned_at("torque_enable", 1)
         self._registered = firmware.roles.registered
         # what to run once the reply is built: ("reboot", ()) or ("reset", registers kept)
@@ -136,37 +134,24 @@ class Protocol2Dispatch:
         Returns the status packet's bytes, or None when the servo stays silent (another ID,
         broadcast, Status Return Level, no power). Never raises for any packet content.
         """
+        addressed = self._addressed(packet, now)
+        if addressed is None:
+            return None
         firmware = self._firmware
-        if not firmware.powered:
-            return None
-        if isinstance(packet, ParsedPacket):
-            checksum_ok, instruction = packet.checksum_ok, packet.packet
-        else:
-            checksum_ok, instruction = True, packet
-        own_id = self._memory[self._id_at]
-        broadcast = instruction.servo_id == BROADCAST_ID
-        if not broadcast and instruction.servo_id != own_id:
-            return None
-        firmware.now = now
-        return_level = self._memory[self._return_level_at]
+        instruction, check_ok = addressed.instruction, addressed.check_ok
         code = instruction.instruction
-        result = self._execute(instruction, broadcast) if checksum_ok else (CRC_ERROR, b"")
+        answers = self._answers(code)  # the level before the instruction changes it
+        result = self._execute(instruction, addressed.broadcast) if check_ok else (CRC_ERROR, b"")
         firmware.apply_shutdown(firmware.condition_bits())
         error, params = result if result is not None else (0, b"")
         if firmware.hardware_error:
             error |= ALERT_BIT
-        reply = encode_status(own_id, error, params)
+        reply = encode_status(addressed.own_id, error, params)
         self._run_after_reply()
         if result is None:
             return None
-        if broadcast and (code not in _BROADCAST_REPLIES or not checksum_ok):
+        if addressed.broadcast and (code not in _BROADCAST_REPLIES or not check_ok):
             return None
-        if code == PING:
-            answers = True
-        elif code in _READS:
-            answers = return_level >= 1
-        else:
-            answers = return_level >= 2
         return reply if answers else None
 
     def _run_after_reply(self) -> None:
