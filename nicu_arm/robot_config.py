@@ -257,7 +257,7 @@ def _joint(raw: _JointDocument, path: str, index: int, protocol: float) -> Joint
         raise ConfigError(
             path,
             f"{where}model",
-            f"{raw.model} speaks Protocol {spoken:g}, the robot's bus.protocol is {protocol:g}",
+            f"{raw.model} speaks Protocol {spoken:.1f}, the robot's bus.protocol is {protocol:.1f}",
         )
     if not 0 <= raw.servo_id <= 253:
         raise ConfigError(path, f"{where}servo_id", f"expected 0..253, got {raw.servo_id}")

@@ -77,7 +77,8 @@ def test_a_robot_config_must_speak_its_servos_protocol(tmp_path: Path) -> None:
     document["joints"][0]["model"] = "XM430-W350"
     path = tmp_path / "robot.yaml"
     path.write_text(yaml.safe_dump(document), encoding="utf-8")
-    with pytest.raises(ConfigError, match=r"speaks Protocol 2, the robot's bus\.protocol is 1"):
+    mismatch = r"speaks Protocol 2\.0, the robot's bus\.protocol is 1\.0"
+    with pytest.raises(ConfigError, match=mismatch):
         load_robot(path)
 
 
