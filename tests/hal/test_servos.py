@@ -7,9 +7,8 @@ import math
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from kinematic_bus import kinematic_bus
 
-from hal.bus import Bus
-from hal.control_table import control_table
 from hal.errors import BusTimeoutError, OverheatingError, RegisterAccessError, WrongModelError
 from hal.servos import MX28, MX64, DynamixelServo, driver_for
 from hal.units import (
@@ -20,31 +19,9 @@ from hal.units import (
     register_to_rad_s,
     ticks_to_radians,
 )
-from hal.virtual import KinematicJoint, KinematicWorld, VirtualBus, VirtualServo
-from hal.virtual.port import VirtualPortHandler
 
-BAUD = 1_000_000
 RPM_PER_UNIT = 0.114
 TICKS = 4096  # per revolution
-
-
-def arm(*specs: tuple[str, int]) -> tuple[Bus, VirtualBus]:
-    """A bus with kinematic servos ``(model, id)``, each starting at tick 2048 (pi rad)."""
-    joints, servos = [], []
-    for model, servo_id in specs:
-        joint = KinematicJoint(control_table(model).physical, math.pi)
-        joints.append(joint)
-        servos.append(
-            VirtualServo(
-                model,
-                servo_id=servo_id,
-                baudrate=BAUD,
-                joint=joint,
-                overrides={"return_delay_time": 0},
-            )
-        )
-    virtual = VirtualBus(servos, KinematicWorld(joints))
-    return Bus(VirtualPortHandler(virtual), BAUD), virtual
 
 
 # -- conversions ------------------------------------------------------------------------------
@@ -86,7 +63,7 @@ def test_bit_10_is_clockwise_and_negative() -> None:
 
 
 def test_connect_checks_the_model() -> None:
-    bus, _ = arm(("MX-64", 11), ("MX-28", 15))
+    bus, _ = kinematic_bus(("MX-64", 11), ("MX-28", 15))
     MX64(bus, 11).connect()
     MX28(bus, 15).connect()
     with pytest.raises(WrongModelError) as caught:
@@ -98,7 +75,7 @@ def test_connect_checks_the_model() -> None:
 
 
 def test_connect_to_an_absent_servo_times_out() -> None:
-    bus, _ = arm(("MX-64", 11))
+    bus, _ = kinematic_bus(("MX-64", 11))
     with pytest.raises(BusTimeoutError, match=r"servo 12 .* at 1000000 bps on virtual") as caught:
         MX64(bus, 12).connect()
     assert "check the servo's ID, its baud rate" in str(caught.value)
@@ -117,7 +94,7 @@ def test_driver_for_model() -> None:
 
 
 def test_registers_by_name_and_refusal_before_sending() -> None:
-    bus, _ = arm(("MX-64", 11))
+    bus, _ = kinematic_bus(("MX-64", 11))
     servo = MX64(bus, 11)
     servo.write("p_gain", 40)
     assert servo.read("p_gain") == 40
@@ -128,7 +105,7 @@ def test_registers_by_name_and_refusal_before_sending() -> None:
 
 
 def test_torque_on_off_and_close() -> None:
-    bus, virtual = arm(("MX-64", 11))
+    bus, virtual = kinematic_bus(("MX-64", 11))
     servo = MX64(bus, 11)
     servo.torque_on()
     assert virtual.servo(11).register_value("torque_enable") == 1
@@ -137,7 +114,7 @@ def test_torque_on_off_and_close() -> None:
 
 
 def test_goal_in_radians_moves_the_shaft_clockwise_with_negative_speed() -> None:
-    bus, virtual = arm(("MX-64", 11))
+    bus, virtual = kinematic_bus(("MX-64", 11))
     servo = MX64(bus, 11)
     servo.torque_on()
     servo.set_moving_speed(2.0)  # rad/s
@@ -154,7 +131,7 @@ def test_goal_in_radians_moves_the_shaft_clockwise_with_negative_speed() -> None
 
 
 def test_moving_speed_limits() -> None:
-    bus, _ = arm(("MX-28", 15))
+    bus, _ = kinematic_bus(("MX-28", 15))
     servo = MX28(bus, 15)
     servo.set_moving_speed(None)
     assert servo.read("moving_speed") == 0
@@ -167,7 +144,7 @@ def test_moving_speed_limits() -> None:
 
 
 def test_voltage_temperature_and_current_in_si_units() -> None:
-    bus, virtual = arm(("MX-64", 11))
+    bus, virtual = kinematic_bus(("MX-64", 11))
     servo = MX64(bus, 11)
     virtual.servo(11).set_supply_voltage(11.1)
     virtual.servo(11).set_temperature(42)
@@ -180,7 +157,7 @@ def test_voltage_temperature_and_current_in_si_units() -> None:
 
 
 def test_status_reports_every_field() -> None:
-    bus, _ = arm(("MX-64", 11))
+    bus, _ = kinematic_bus(("MX-64", 11))
     servo = MX64(bus, 11)
     status = servo.status()
     assert status.servo_id == 11 and status.model == "MX-64"
@@ -193,7 +170,7 @@ def test_status_reports_every_field() -> None:
 
 
 def test_status_reports_error_bits_instead_of_raising() -> None:
-    bus, virtual = arm(("MX-28", 15))
+    bus, virtual = kinematic_bus(("MX-28", 15))
     servo = MX28(bus, 15)
     virtual.servo(15).set_temperature(90)
     with pytest.raises(OverheatingError):

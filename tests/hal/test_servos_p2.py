@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 import pytest
+from kinematic_bus import kinematic_bus
 
 from hal.bus import Bus
 from hal.control_table import control_table
@@ -13,31 +14,15 @@ from hal.errors import OverheatingError, WrongModelError
 from hal.register_roles import roles_for
 from hal.servos import MX28_2, MX64_2, XL330M288, XL430W250, XM430W350, driver_for
 from hal.units import rad_s_to_register
-from hal.virtual import KinematicJoint, KinematicWorld, VirtualBus, VirtualServo
-from hal.virtual.port import VirtualPortHandler
+from hal.virtual import VirtualBus
 
-BAUD = 1_000_000
 RPM_PER_UNIT = 0.229
 MODELS_2 = ["MX-64(2.0)", "MX-28(2.0)", "XM430-W350", "XL430-W250", "XL330-M288"]
 
 
 def arm(*specs: tuple[str, int]) -> tuple[Bus, VirtualBus]:
-    """A 2.0 bus with kinematic servos ``(model, id)``, each starting at tick 2048 (pi rad)."""
-    joints, servos = [], []
-    for model, servo_id in specs:
-        joint = KinematicJoint(control_table(model).physical, math.pi)
-        joints.append(joint)
-        servos.append(
-            VirtualServo(
-                model,
-                servo_id=servo_id,
-                baudrate=BAUD,
-                joint=joint,
-                overrides={"return_delay_time": 0},
-            )
-        )
-    virtual = VirtualBus(servos, KinematicWorld(joints))
-    return Bus(VirtualPortHandler(virtual), BAUD, protocol=2.0), virtual
+    """A 2.0 bus with kinematic servos ``(model, id)`` (see :func:`kinematic_bus`)."""
+    return kinematic_bus(*specs, protocol=2.0)
 
 
 @pytest.mark.parametrize("model", MODELS_2)
