@@ -12,14 +12,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from hal.packet_stream import InstructionPacket, ParsedPacket
-from hal.protocol1 import BROADCAST_ID, PING
-from hal.protocol2 import BROADCAST_ID as BROADCAST_ID_2
-from hal.protocol2 import PING as PING_2
+from hal.protocol1 import BROADCAST_ID  # Protocol 2.0 takes the same broadcast ID from here
 from hal.virtual.firmware import Firmware
 
 __all__ = ["Addressed", "InstructionDispatch"]
-
-assert (BROADCAST_ID, PING) == (BROADCAST_ID_2, PING_2), "both protocols share these codes"
 
 
 @dataclass(frozen=True)
@@ -36,8 +32,10 @@ class Addressed:
 class InstructionDispatch:
     """The part of a servo's dispatch that does not depend on the protocol."""
 
+    ping: int
+    """The protocol's PING code, answered at every Status Return Level."""
     reads: tuple[int, ...] = ()
-    """Instruction codes answered from Status Return Level 1 on (PING is answered at 0)."""
+    """Instruction codes answered from Status Return Level 1 on."""
 
     def __init__(self, firmware: Firmware) -> None:
         self._firmware = firmware
@@ -65,7 +63,7 @@ class InstructionDispatch:
     def _answers(self, instruction: int) -> bool:
         """Whether the Status Return Level lets the servo answer ``instruction``."""
         return_level = self._memory[self._return_level_at]
-        if instruction == PING:
+        if instruction == self.ping:
             return True
         if instruction in self.reads:
             return return_level >= 1

@@ -350,15 +350,13 @@ class PyBulletWorld:
 
     def link_position(self, link_name: str) -> np.ndarray:
         """World position (m) of a URDF link's frame origin (the root's too), shape (3,)."""
-        if self._link_of(link_name) == -1:
+        index = self._link_of(link_name)
+        if index == -1:
             return self.link_pose(link_name)[:3, 3]
         if self.before_access is not None:
             self.before_access()
         position = p.getLinkState(
-            self.body_id,
-            self._link_of(link_name),
-            computeForwardKinematics=True,
-            physicsClientId=self.client_id,
+            self.body_id, index, computeForwardKinematics=True, physicsClientId=self.client_id
         )[4]
         return np.asarray(position, dtype=float)
 

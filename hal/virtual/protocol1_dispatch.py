@@ -82,6 +82,7 @@ def reply_order(packet: InstructionPacket) -> ReplyOrder | None:
 class Protocol1Dispatch(InstructionDispatch):
     """The Protocol 1.0 instruction set of one servo running ``firmware``."""
 
+    ping = PING
     reads = (READ, BULK_READ)
 
     def __init__(self, firmware: Firmware) -> None:

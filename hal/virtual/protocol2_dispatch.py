@@ -119,6 +119,7 @@ def _word(data: bytes, at: int) -> int:
 class Protocol2Dispatch(InstructionDispatch):
     """The Protocol 2.0 instruction set of one servo running ``firmware``."""
 
+    ping = PING
     reads = _READS
 
     def __init__(self, firmware: Firmware) -> None:
