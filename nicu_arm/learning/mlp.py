@@ -49,17 +49,24 @@ class MLP:
         pairs = list(zip(self.sizes[:-1], self.sizes[1:], strict=True))
         self.flat = np.zeros(sum(n_in * n_out + n_out for n_in, n_out in pairs))
         """Every parameter, layer by layer: W0 (row-major), b0, W1, b1, ..."""
-        self.weights: list[np.ndarray] = []
-        self.biases: list[np.ndarray] = []
-        start = 0
-        for n_in, n_out in pairs:
-            weight = self.flat[start : start + n_in * n_out].reshape(n_in, n_out)
-            start += n_in * n_out
+        views = self.views(self.flat)
+        self.weights: list[np.ndarray] = [views[f"W{k}"] for k in range(len(pairs))]
+        self.biases: list[np.ndarray] = [views[f"b{k}"] for k in range(len(pairs))]
+        for weight, (n_in, n_out) in zip(self.weights, pairs, strict=True):
             limit = np.sqrt(6.0 / (n_in + n_out))  # Glorot uniform
             weight[...] = rng.uniform(-limit, limit, (n_in, n_out))
-            self.weights.append(weight)
-            self.biases.append(self.flat[start : start + n_out])
+
+    def views(self, vector: np.ndarray) -> dict[str, np.ndarray]:
+        """``vector`` (laid out as :attr:`flat`) cut into views shaped like the parameters:
+        ``{"W0": (n_0, n_1), "b0": (n_1,), "W1": ...}``."""
+        out: dict[str, np.ndarray] = {}
+        start = 0
+        for k, (n_in, n_out) in enumerate(zip(self.sizes[:-1], self.sizes[1:], strict=True)):
+            out[f"W{k}"] = vector[start : start + n_in * n_out].reshape(n_in, n_out)
+            start += n_in * n_out
+            out[f"b{k}"] = vector[start : start + n_out]
             start += n_out
+        return out
 
     # -- forward and backward ---------------------------------------------------------------
 
@@ -229,21 +236,10 @@ class Adam:
         v += (1 - self.beta2) * grad * grad
         self.net.flat -= lr * m / (np.sqrt(v) + self.eps)
 
-    def _per_array(self, moment: np.ndarray) -> dict[str, np.ndarray]:
-        """``moment`` (laid out as :attr:`MLP.flat`) cut into the network's parameter arrays."""
-        out: dict[str, np.ndarray] = {}
-        start = 0
-        for k, (w, b) in enumerate(zip(self.net.weights, self.net.biases, strict=True)):
-            out[f"W{k}"] = moment[start : start + w.size].reshape(w.shape)
-            start += w.size
-            out[f"b{k}"] = moment[start : start + b.size]
-            start += b.size
-        return out
-
     def state(self) -> dict[str, np.ndarray]:
         """Optimiser state as arrays (moments per parameter array, and step count)."""
-        out = {f"m/{k}": v.copy() for k, v in self._per_array(self.m).items()}
-        out.update({f"v/{k}": v.copy() for k, v in self._per_array(self.v).items()})
+        out = {f"m/{k}": v.copy() for k, v in self.net.views(self.m).items()}
+        out.update({f"v/{k}": v.copy() for k, v in self.net.views(self.v).items()})
         out["t"] = np.array(self.t)
         return out
 
@@ -251,5 +247,5 @@ class Adam:
         """Restore :meth:`state`."""
         self.t = int(state["t"])
         for moment, prefix in ((self.m, "m/"), (self.v, "v/")):
-            for k, part in self._per_array(moment).items():
+            for k, part in self.net.views(moment).items():
                 part[...] = np.asarray(state[prefix + k], dtype=float)
