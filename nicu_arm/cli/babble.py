@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import signal
 import sys
 from collections.abc import Iterator
@@ -28,7 +29,13 @@ from nicu_arm.cli.progress import ProgressReporter, add_progress_argument
 from nicu_arm.errors import PROJECT_ERRORS, RunStateError, UsageError
 from nicu_arm.learning import METHODS, BabblingRun, Progress, make_method
 from nicu_arm.learning.arm_adapter import LearnedJoints
-from nicu_arm.learning.job import evaluator_for, new_run_dir, write_outputs
+from nicu_arm.learning.job import (
+    RUN_FILE,
+    WEIGHTS_FILE,
+    evaluator_for,
+    new_run_dir,
+    write_outputs,
+)
 from nicu_arm.learning.run import CHECKPOINT_FILE, DEFAULT_CHECKPOINT_INTERVAL_S
 from nicu_arm.paths import runs_dir
 from nicu_arm.sim_port import is_sim_port
@@ -228,12 +235,27 @@ def _target(args: argparse.Namespace, babbling: BabblingRun, out: Path) -> int:
     target = args.samples if args.samples is not None else babbling.target
     if target is None:  # a checkpoint written before runs remembered their total
         raise UsageError(f"{out} does not record its total: give --samples N or --more N")
+    if target <= babbling.samples and args.more is None and not _outputs_written(out, babbling):
+        return babbling.samples  # killed after its last checkpoint: only the outputs are missing
     if target <= babbling.samples:
         raise RunStateError(
             f"the run in {out} is finished: it holds {babbling.samples} of its {target} samples",
             hint=f"continue it with --more N (e.g. nicu-arm babble --more 5000 --out {out})",
         )
     return target
+
+
+def _outputs_written(out: Path, babbling: BabblingRun) -> bool:
+    """Whether ``out`` holds the weights and a ``run.json`` of all the run's samples."""
+    try:
+        summary = json.loads((out / RUN_FILE).read_text())
+    except (OSError, ValueError):
+        return False
+    return (
+        isinstance(summary, dict)
+        and summary.get("samples") == babbling.samples
+        and (out / WEIGHTS_FILE).is_file()
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -263,7 +285,15 @@ def run(args: argparse.Namespace) -> int:
         if continuing:
             babbling = BabblingRun.resume(out, arm, evaluator, **options)
             target = _target(args, babbling, out)
-            print(f"continuing {out} at {babbling.samples} of {target} samples", file=sys.stderr)
+            if target == babbling.samples:
+                print(
+                    f"finishing {out}: all {target} samples are in; writing its outputs",
+                    file=sys.stderr,
+                )
+            else:
+                print(
+                    f"continuing {out} at {babbling.samples} of {target} samples", file=sys.stderr
+                )
         else:
             try:
                 method = make_method(

@@ -56,6 +56,27 @@ def test_more_continues_a_finished_run_and_nothing_overwrites_it(
     assert json.loads((out / "run.json").read_text())["samples"] == 110
 
 
+def test_resume_after_the_last_checkpoint_writes_the_missing_outputs(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "run"
+    assert main(["babble", "--samples", "60", "--method", "thesis", "--out", str(out)]) == 0
+    written = (out / "weights.npz").read_bytes()
+    (out / "run.json").unlink()  # killed while writing its outputs, after the last checkpoint
+    (out / "weights.npz").unlink()
+    capsys.readouterr()
+    assert main(["babble", "--resume", "--out", str(out)]) == 0
+    assert "all 60 samples are in; writing its outputs" in capsys.readouterr().err
+    assert json.loads((out / "run.json").read_text())["samples"] == 60
+    resumed = load_model(out / "weights.npz")
+    (tmp_path / "original.npz").write_bytes(written)
+    original = load_model(tmp_path / "original.npz")
+    assert resumed.meta["samples"] == 60
+    goals = original.explored[:20]
+    assert len(goals) == 20
+    assert (resumed.predict(goals) == original.predict(goals)).all()  # the same network
+
+
 def test_resume_without_a_run_says_so(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["babble", "--resume"]) == 1
     assert "no run of 'nicu' to resume" in capsys.readouterr().err
