@@ -137,9 +137,17 @@ class VirtualHardware:
         return self._camera
 
     def close(self) -> None:
+        """Stop the simulator. The servos' registers stay readable, their shafts frozen at
+        their last state: the world catches up with the wire's clock, every servo reads its shaft
+        once, and the bus lets time pass without the world from then on."""
         if self._camera is not None:
             self._camera.close()
         if isinstance(self.world, PyBulletWorld):
+            if not self.world.closed:
+                self.bus.wait(0.0)
+                for servo in self.bus.servos:
+                    servo.register_value("present_position")
+                self.bus.world = None
             self.world.close()
         if self.scratch is not None:
             shutil.rmtree(self.scratch, ignore_errors=True)

@@ -107,6 +107,20 @@ def test_session_leaves_the_arm_limp(
     assert all(s.register_value("torque_enable") == 0 for s in servos)
 
 
+def test_servo_registers_read_after_the_simulator_closes(
+    nicu: RobotConfig, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("NICU_ARM_HOME", str(tmp_path))
+    with open_session(nicu, f"sim:{nicu.name}") as opened:
+        opened.arm.move(home(nicu))
+        bus = opened.simulator.bus
+    assert opened.simulator.pybullet_world().closed
+    bus.elapse(0.05)  # the wire's clock runs on, as for a port still waiting for bytes
+    servo = bus.servos[0]
+    assert servo.register_value("torque_enable") == 0
+    assert 0 <= servo.register_value("present_position") < 4096
+
+
 def test_a_protocol_2_servo_outside_position_mode_is_refused(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
