@@ -42,13 +42,18 @@ def fixed_set(
     is at least ``min_distance`` from every point kept so far. Use 0.16 m and 60 for SURALP.
     """
     candidates = np.asarray(forward(_uniform_joints(joint_ranges, n_candidates, seed)), float)
-    kept: list[np.ndarray] = []
-    for point in candidates:
-        if all(np.linalg.norm(point - k) >= min_distance for k in kept):
-            kept.append(point)
-            if len(kept) == max_points:
-                break
-    return np.array(kept).reshape(-1, 3)
+    free = np.ones(len(candidates), dtype=bool)  # not within min_distance of a kept point
+    kept: list[int] = []
+    start = 0
+    while len(kept) < max_points:
+        later = np.flatnonzero(free[start:])
+        if len(later) == 0:
+            break
+        index = start + int(later[0])
+        kept.append(index)
+        free &= np.linalg.norm(candidates - candidates[index], axis=1) >= min_distance
+        start = index + 1
+    return candidates[kept].reshape(-1, 3)
 
 
 def seen_set(reached: np.ndarray, rng: np.random.Generator, count: int = 110) -> np.ndarray:
