@@ -47,6 +47,7 @@ from nicu_arm.safety import SafetyPolicy, ServoReading, Watchdog
 from nicu_arm.sensing import HandSensor
 
 __all__ = [
+    "POLL_INTERVAL_S",
     "Arm",
     "MoveResult",
 ]
@@ -69,8 +70,13 @@ def _state_registers(servo: DynamixelServo) -> tuple[str, ...]:
     )
 
 
-_SETTLE_QUANTILE = 0.9
-"""Fraction of moves whose first poll after the initial wait should already find them stopped."""
+POLL_INTERVAL_S = 0.005
+"""Default seconds between the polls of a move still under way (a real bus)."""
+_SETTLE_QUANTILE = 0.7
+"""Fraction of moves whose first poll after the initial wait should already find them stopped.
+Waiting for nearly all of them (0.9) would make most moves wait for the slowest few: on the
+simulated NICU's babbling moves (median settle 64 ms, 90 % by 128 ms) 0.7 costs less time per
+move whether a poll costs 1.5 ms (a real bus) or as much as 35 ms of simulated motion."""
 _SETTLE_STEP_S = 0.002
 """Step (s) of the settle-margin tracker (see :meth:`Arm._initial_wait`)."""
 _MAX_FIRST_WAIT_FRACTION = 0.25
@@ -98,7 +104,7 @@ class Arm:
     clock on the simulator. ``moving_speed`` is the Moving Speed register used for moves.
 
     Settling: after a waypoint's goals are sent, the arm first waits the time the longest joint
-    travel takes at the Moving Speed cap plus a margin it learns from the moves so far (most
+    travel takes at the Moving Speed cap plus a margin it learns from the moves so far (70 % of
     moves are then found stopped at the first poll; capped at a quarter of the watchdog's load trip
     time, so the watchdog still sees readings early in a move), then polls every
     ``poll_interval`` seconds until no servo reports Moving.
@@ -120,7 +126,7 @@ class Arm:
         wait: Callable[[float], None] = time.sleep,
         clock: Callable[[], float] = time.monotonic,
         moving_speed: int | None = None,
-        poll_interval: float = 0.005,
+        poll_interval: float = POLL_INTERVAL_S,
     ) -> None:
         calibration.check_fits(robot)
         self.robot = robot

@@ -11,6 +11,7 @@ hand sensor        the simulator's truth (world), or  URDF forward kinematics (k
                    kinematic or the simulated camera  or the camera placed by
                    on request (camera)                ``calibrate-camera`` (camera)
 moving speed       ``safety.moving_speed``            ``safety.serial_moving_speed``
+poll interval      :data:`SIM_POLL_INTERVAL_S`        :data:`~nicu_arm.arm.POLL_INTERVAL_S`
 calibration        made unattended if missing; the    must exist (``nicu-arm calibrate``)
                    fresh servos get firmware limits
 ================== ================================== =====================================
@@ -27,7 +28,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Literal
 
 from hal.bus import Bus
-from nicu_arm.arm import Arm
+from nicu_arm.arm import POLL_INTERVAL_S, Arm
 from nicu_arm.calibrate import calibrate, write_firmware_limits
 from nicu_arm.calibration import Calibration, load_calibration
 from nicu_arm.collision import CollisionChecker
@@ -43,6 +44,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "SENSORS",
+    "SIM_POLL_INTERVAL_S",
     "Backend",
     "BackendName",
     "SensorName",
@@ -57,6 +59,13 @@ __all__ = [
 _log = logging.getLogger(__name__)
 
 BackendName = Literal["sim", "serial"]
+SIM_POLL_INTERVAL_S = 0.035
+"""Seconds of simulated time between the polls of a move still under way on the simulator. A
+poll of the simulated bus costs about the CPU time of stepping 35 ms of simulated motion (0.19 ms
+against 22 us per 4 ms physics step, ``tools/bench_sim.py``), so polling every 35 ms, not every
+5 ms as on a real bus, spends the least time per move: a late poll wastes little stepping, an
+early one a whole poll."""
+
 SensorName = Literal["world", "kinematic", "camera"]
 SENSORS: tuple[SensorName, ...] = ("world", "kinematic", "camera")
 
@@ -81,12 +90,15 @@ class Backend:
         wait: Callable[[float], None],
         clock: Callable[[], float],
         moving_speed: int,
+        poll_interval: float,
     ) -> None:
         self.robot = robot
         self.wait = wait
         self.clock = clock
         self.moving_speed = moving_speed
         """Moving Speed register for moves (register units)."""
+        self.poll_interval = poll_interval
+        """Seconds between the polls of a move still under way."""
 
     default_sensor: SensorName
 
@@ -115,7 +127,9 @@ class SerialBackend(Backend):
     default_sensor: SensorName = "kinematic"
 
     def __init__(self, robot: RobotConfig) -> None:
-        super().__init__(robot, time.sleep, time.monotonic, robot.safety.serial_moving_speed)
+        super().__init__(
+            robot, time.sleep, time.monotonic, robot.safety.serial_moving_speed, POLL_INTERVAL_S
+        )
 
     def calibration(self, bus: Bus, file: Path | None) -> tuple[Calibration, Path]:
         path = self._default_file(file)
@@ -138,7 +152,9 @@ class SimBackend(Backend):
 
     def __init__(self, robot: RobotConfig, hardware: VirtualHardware) -> None:
         bus = hardware.bus
-        super().__init__(robot, bus.wait, lambda: bus.now, robot.safety.moving_speed)
+        super().__init__(
+            robot, bus.wait, lambda: bus.now, robot.safety.moving_speed, SIM_POLL_INTERVAL_S
+        )
         self.hardware = hardware
 
     def hand_sensor(self, kind: SensorName | None = None) -> HandSensor:
@@ -241,6 +257,7 @@ def open_session(
                 wait=backend.wait,
                 clock=backend.clock,
                 moving_speed=backend.moving_speed,
+                poll_interval=backend.poll_interval,
             )
             with arm:
                 yield Session(
