@@ -20,7 +20,7 @@ from nicu_arm.learning.storage import read_npz
 
 pytestmark = pytest.mark.slow  # subprocesses
 
-TARGET = 360
+TARGET = 600  # long enough that each kill lands before the run ends
 EVERY = 30
 KILLS = 3
 
