@@ -156,13 +156,15 @@ class Watchdog:
     """Watches the readings of one move.
 
     Temperature and voltage trip at once. Load trips only when it stays above
-    ``max_load_percent`` for ``load_trip_time`` seconds: a fast move saturates the motor torque
-    while it accelerates, a blocked joint does so until something gives.
+    ``max_load_percent`` in one direction for ``load_trip_time`` seconds: a fast move saturates
+    the motor torque while it accelerates, a joint that rings about its goal saturates it one way
+    and then the other, a blocked joint pushes one way until something gives. So a reading that
+    pushes the other way starts the count again, however far apart the readings are.
     """
 
     def __init__(self, robot: RobotConfig) -> None:
         self._robot = robot
-        self._over_since: dict[int, float] = {}
+        self._over_since: dict[int, tuple[float, bool]] = {}  # (elapsed s, pushing positive)
 
     def check(self, readings: Sequence[ServoReading], elapsed: float) -> None:
         """Raise the matching :class:`WatchdogError` for ``readings`` taken ``elapsed`` seconds
@@ -170,7 +172,11 @@ class Watchdog:
         limits = self._robot.safety
         for index, (joint, reading) in enumerate(zip(self._robot.joints, readings, strict=True)):
             if abs(reading.load_percent) > limits.max_load_percent:
-                since = self._over_since.setdefault(index, elapsed)
+                positive = reading.load_percent > 0
+                since, side = self._over_since.setdefault(index, (elapsed, positive))
+                if side != positive:
+                    since = elapsed
+                    self._over_since[index] = (since, positive)
                 if elapsed - since >= limits.load_trip_time:
                     raise LoadLimitError(
                         joint.name,
