@@ -61,10 +61,10 @@ _log = logging.getLogger(__name__)
 BackendName = Literal["sim", "serial"]
 SIM_POLL_INTERVAL_S = 0.035
 """Seconds of simulated time between the polls of a move still under way on the simulator. A
-poll of the simulated bus costs about the CPU time of stepping 35 ms of simulated motion (0.19 ms
-against 22 us per 4 ms physics step, ``tools/bench_sim.py``), so polling every 35 ms, not every
-5 ms as on a real bus, spends the least time per move: a late poll wastes little stepping, an
-early one a whole poll."""
+poll of the simulated bus costs about the CPU time of stepping 35 ms of simulated motion (0.19
+ms for NICU's six servos against 22 us per 4 ms physics step, by wall-clock timers), so polling
+every 35 ms, not every 5 ms as on a real bus, spends the least time per move: a late poll wastes
+little stepping, an early one a whole poll."""
 
 SensorName = Literal["world", "kinematic", "camera"]
 SENSORS: tuple[SensorName, ...] = ("world", "kinematic", "camera")
