@@ -7,7 +7,7 @@ import json
 import signal
 import sys
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import closing, contextmanager
 from pathlib import Path
 from types import FrameType
 from typing import Any
@@ -37,6 +37,7 @@ from nicu_arm.learning.job import (
     write_outputs,
 )
 from nicu_arm.learning.run import CHECKPOINT_FILE, DEFAULT_CHECKPOINT_INTERVAL_S
+from nicu_arm.learning.update_worker import worker_available
 from nicu_arm.paths import runs_dir
 from nicu_arm.sim_port import is_sim_port
 
@@ -328,7 +329,9 @@ def run(args: argparse.Namespace) -> int:
             unit="sample",
             initial=babbling.samples,
         )
-        with _stop_at_sample_boundary() as stop_requested, progress_bar:
+        if worker_available():  # the updates run on the second core while the arm moves
+            babbling.method.use_update_worker()
+        with closing(babbling.method), _stop_at_sample_boundary() as stop_requested, progress_bar:
 
             def report(progress: Progress) -> None:
                 progress_bar.update(progress.samples, _describe(progress) or None)

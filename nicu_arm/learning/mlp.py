@@ -49,9 +49,9 @@ class MLP:
         pairs = list(zip(self.sizes[:-1], self.sizes[1:], strict=True))
         self.flat = np.zeros(sum(n_in * n_out + n_out for n_in, n_out in pairs))
         """Every parameter, layer by layer: W0 (row-major), b0, W1, b1, ..."""
-        views = self.views(self.flat)
-        self.weights: list[np.ndarray] = [views[f"W{k}"] for k in range(len(pairs))]
-        self.biases: list[np.ndarray] = [views[f"b{k}"] for k in range(len(pairs))]
+        self.weights: list[np.ndarray] = []
+        self.biases: list[np.ndarray] = []
+        self.move_to(self.flat)
         for weight, (n_in, n_out) in zip(self.weights, pairs, strict=True):
             limit = np.sqrt(6.0 / (n_in + n_out))  # Glorot uniform
             weight[...] = rng.uniform(-limit, limit, (n_in, n_out))
@@ -67,6 +67,18 @@ class MLP:
             out[f"b{k}"] = vector[start : start + n_out]
             start += n_out
         return out
+
+    def move_to(self, storage: np.ndarray) -> None:
+        """Keep the parameters in ``storage`` (a float vector as long as :attr:`flat`, shared
+        memory say) from now on, with their present values."""
+        if storage.shape != self.flat.shape:
+            raise ValueError(f"storage of shape {storage.shape}, not {self.flat.shape}")
+        storage[...] = self.flat
+        self.flat = storage
+        views = self.views(storage)
+        layers = len(self.sizes) - 1
+        self.weights = [views[f"W{k}"] for k in range(layers)]
+        self.biases = [views[f"b{k}"] for k in range(layers)]
 
     # -- forward and backward ---------------------------------------------------------------
 
@@ -212,9 +224,24 @@ class Adam:
         self.net = net
         self.learning_rate = learning_rate
         self.beta1, self.beta2, self.eps = beta1, beta2, eps
-        self.t = 0
+        self._steps = np.zeros(1, dtype=np.int64)
         self.m = np.zeros_like(net.flat)
         self.v = np.zeros_like(net.flat)
+
+    @property
+    def t(self) -> int:
+        """Updates made so far."""
+        return int(self._steps[0])
+
+    @t.setter
+    def t(self, value: int) -> None:
+        self._steps[0] = value
+
+    def move_to(self, moments: np.ndarray, steps: np.ndarray) -> None:
+        """Keep both moments in ``moments`` (shape (2, len(net.flat))) and the step count in
+        ``steps`` (one int64) from now on, with their present values."""
+        moments[0], moments[1], steps[0] = self.m, self.v, self.t
+        self.m, self.v, self._steps = moments[0], moments[1], steps
 
     def step(
         self, x: np.ndarray, target: np.ndarray, sample_weight: np.ndarray | None = None

@@ -297,6 +297,7 @@ class BabblingRun:
         positions thinned to the first one in each cube of ``explored_voxel`` metres (base
         frame), so that every reached position lies within ``explored_voxel * sqrt(3)`` of a
         kept one (8.7 mm by default) however large the workspace."""
+        self.method.finish_updates()
         reached = self.reached.positions[: self.reached.size]
         cells = np.floor(reached / explored_voxel).astype(np.int64)
         keep = np.sort(np.unique(cells, axis=0, return_index=True)[1])

@@ -93,6 +93,19 @@ class Method(ABC):
         """Goals (N, 3) metres → joints (N, n) radians, clipped to the ranges."""
         return self.model.predict(goals)
 
+    # -- where the updates run ---------------------------------------------------------------
+
+    def use_update_worker(self) -> None:  # noqa: B027
+        """Make the network updates in a second process, where the method can (``default``:
+        :meth:`DefaultMethod.use_update_worker <nicu_arm.learning.methods.default.DefaultMethod.
+        use_update_worker>`); the others learn in-process."""
+
+    def finish_updates(self) -> None:  # noqa: B027
+        """Wait for an update still under way (before reading :attr:`model` directly)."""
+
+    def close(self) -> None:  # noqa: B027
+        """Release what :meth:`use_update_worker` started."""
+
     # -- state ------------------------------------------------------------------------------
 
     def extra_arrays(self) -> dict[str, np.ndarray]:

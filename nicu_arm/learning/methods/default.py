@@ -63,6 +63,7 @@ destinations cost ~5 mm on the fixed set at 10k; ``goal_step`` 0.1 was clearly w
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any, ClassVar
 
 import numpy as np
@@ -72,6 +73,7 @@ from nicu_arm.learning.methods.base import Method
 from nicu_arm.learning.mlp import MLP, Adam
 from nicu_arm.learning.normalization import joints_from_unit, unit_from_joints
 from nicu_arm.learning.replay import ReplayBuffer
+from nicu_arm.learning.update_worker import UpdateWorker
 
 __all__ = ["DefaultMethod"]
 
@@ -133,6 +135,7 @@ class DefaultMethod(Method):
         self.line_k = 0  # steps made on the current path
         self.noise: np.ndarray | None = None  # per-path motor offset
         self.prev_unit: np.ndarray | None = None  # last commanded posture, [0, 1] per joint
+        self._worker: UpdateWorker | None = None  # see use_update_worker
 
     def start(self, home_sample: Sample) -> None:
         """Home function: zero output weights and the home posture as output bias."""
@@ -179,6 +182,7 @@ class DefaultMethod(Method):
             assert self.line_start is not None and self.line_end is not None
             f = min(1.0, self.line_k / self.line_n)
             goal = self.line_start + f * (self.line_end - self.line_start)
+            self.finish_updates()  # the command needs the network as of the last sample
             wanted = self.model.predict_unit(goal) + self.noise
         delta = np.clip(wanted - self.prev_unit, -self.unit_step, self.unit_step)
         unit = np.clip(self.prev_unit + delta, 0.0, 1.0)
@@ -220,26 +224,60 @@ class DefaultMethod(Method):
         self.observe(sample)
         self.buffer.add(sample.position, unit_from_joints(sample.q, self.joint_ranges), 1.0)
         h = self.hyper
+        batches = []
         for _ in range(int(h["updates_per_sample"])):
             idx = self.buffer.indices(
                 self.rng, int(h["batch_size"]), int(h["recent"]), float(h["recent_share"])
             )
             x = self.model.normalise_goal(self.buffer.positions[idx])
             u = 2.0 * self.buffer.units[idx] - 1.0
-            self.forward_opt.step(u, x)
-            self._inverse_step(x, u)
+            batches.append((x, u))
+        if self._worker is not None:  # made while the arm moves on
+            self._worker.submit(batches)
+            return
+        for x, u in batches:
+            distal_teacher_step((self.forward_opt, self.inverse_opt), x, u, h["redundancy_weight"])
 
-    def _inverse_step(self, x: np.ndarray, u_sample: np.ndarray) -> None:
-        """Distal-teacher step of the inverse network on goals ``x`` (normalised)."""
-        n = len(x)
-        g_acts = self.model.net.forward_all(x)
-        u = g_acts[-1]
-        f_acts = self.forward_net.forward_all(u)
-        d_u = self.forward_net.input_gradient(f_acts, (f_acts[-1] - x) / n)
-        d_u += self.hyper["redundancy_weight"] * (u - u_sample) / n
-        d_u += (u - np.clip(u, -1.0, 1.0)) / n
-        d_w, d_b, _ = self.model.net.backward(g_acts, d_u)
-        self.inverse_opt.apply(d_w, d_b)
+    # -- the update worker ------------------------------------------------------------------
+
+    def use_update_worker(self) -> None:
+        """Make the network updates in a second process from now on, each while the arm makes
+        the next move when that move does not need it (a motor path's). The weights are the
+        same bit for bit (:mod:`nicu_arm.learning.update_worker`)."""
+        if self._worker is None:
+            h = self.hyper
+            self._worker = UpdateWorker(
+                [self.forward_opt, self.inverse_opt],
+                f"{__name__}:distal_teacher_step",
+                {"redundancy_weight": h["redundancy_weight"]},
+                max_updates=int(h["updates_per_sample"]),
+                max_rows=int(h["batch_size"]),
+                x_width=3,
+                u_width=len(self.joint_ranges),
+            )
+
+    def finish_updates(self) -> None:
+        """Wait for the update the worker is making, if any."""
+        if self._worker is not None:
+            self._worker.wait()
+
+    def close(self) -> None:
+        """Stop the update worker (the networks keep their weights)."""
+        if self._worker is not None:
+            self._worker.close()
+            self._worker = None
+
+    def predict(self, goals: np.ndarray) -> np.ndarray:
+        self.finish_updates()
+        return super().predict(goals)
+
+    def state(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        self.finish_updates()
+        return super().state()
+
+    def load_state(self, arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> None:
+        self.finish_updates()
+        super().load_state(arrays, meta)
 
     # -- state ------------------------------------------------------------------------------
 
@@ -263,3 +301,25 @@ class DefaultMethod(Method):
         self.forward_opt.load_state(part("fopt/"))
         self.buffer.load_state(part("buf/"))
         self.goals.load_state(part("goal/"))
+
+
+def distal_teacher_step(
+    optimizers: Sequence[Adam], x: np.ndarray, u_sample: np.ndarray, redundancy_weight: float
+) -> None:
+    """One update of both networks on a minibatch of executed pairs: goals ``x`` (N, 3,
+    normalised) reached with joints ``u_sample`` (N, n_joints, in [-1, 1]). ``optimizers`` are
+    the forward model's and the inverse model's Adam. The forward model ``F: u -> x`` regresses
+    the pairs; then the inverse model ``G: x -> u`` takes the distal-teacher step on
+    ``½‖F(G(x)) - x‖² + redundancy_weight · ½‖G(x) - u_sample‖²`` plus the range penalty."""
+    forward_opt, inverse_opt = optimizers
+    forward_opt.step(u_sample, x)
+    forward_net, inverse_net = forward_opt.net, inverse_opt.net
+    n = len(x)
+    g_acts = inverse_net.forward_all(x)
+    u = g_acts[-1]
+    f_acts = forward_net.forward_all(u)
+    d_u = forward_net.input_gradient(f_acts, (f_acts[-1] - x) / n)
+    d_u += redundancy_weight * (u - u_sample) / n
+    d_u += (u - np.clip(u, -1.0, 1.0)) / n
+    d_w, d_b, _ = inverse_net.backward(g_acts, d_u)
+    inverse_opt.apply(d_w, d_b)

@@ -1,0 +1,175 @@
+"""A second process that makes a learner's network updates while the first goes on moving the arm.
+
+On two cores the update of one sample (~0.5 ms for the ``default`` method's two 64 x 64 networks)
+can run while the arm makes the next move, whenever that move does not depend on the update (a
+motor path's next posture does not). :class:`UpdateWorker` forks a process that shares the
+networks' parameters, Adam's moments and step counts with this one (an anonymous shared memory
+map, so both see the same numbers) and runs a step function on the minibatches it is handed. The
+result is the same as updating in-process, bit for bit: the same function runs on the same
+arrays, only elsewhere. Whoever reads or writes the networks first calls :meth:`wait`.
+
+The worker ignores Ctrl-C and SIGTERM (the main process saves and closes it) and exits when the
+main process closes its pipe or dies. It needs the ``fork`` start method (Linux, macOS);
+:func:`worker_available` says whether it can run here.
+"""
+
+from __future__ import annotations
+
+import importlib
+import mmap
+import multiprocessing
+import os
+import signal
+import struct
+import traceback
+from collections.abc import Callable, Sequence
+from multiprocessing.connection import Connection
+from typing import Any
+
+import numpy as np
+
+from nicu_arm.learning.mlp import Adam
+
+__all__ = ["StepFunction", "UpdateWorker", "worker_available"]
+
+StepFunction = Callable[..., None]
+"""``step(optimizers, x, u, **options)``: one update of the optimizers' networks on a minibatch
+(x (N, n_x), u (N, n_u)), in place."""
+
+_HEADER = struct.Struct("<ii")  # updates in this message, rows per minibatch
+_DONE = b"d"
+
+
+def worker_available() -> bool:
+    """Whether a worker can run here: the ``fork`` start method and at least two CPUs."""
+    return "fork" in multiprocessing.get_all_start_methods() and (os.cpu_count() or 1) >= 2
+
+
+class UpdateWorker:
+    """Runs ``step`` (``"module:function"``, a :data:`StepFunction`) on ``optimizers`` in a forked
+    process, on up to ``max_updates`` minibatches of up to ``max_rows`` rows of ``x_width`` and
+    ``u_width`` columns per :meth:`submit`; ``options`` are passed to it as keywords.
+
+    Moves the optimizers' parameters, moments and step counts into memory shared with the
+    worker. Use as a context manager or call :meth:`close`.
+    """
+
+    def __init__(
+        self,
+        optimizers: Sequence[Adam],
+        step: str,
+        options: dict[str, Any],
+        max_updates: int,
+        max_rows: int,
+        x_width: int,
+        u_width: int,
+    ) -> None:
+        sizes = [len(opt.net.flat) for opt in optimizers]
+        floats = sum(3 * n for n in sizes) + max_updates * max_rows * (x_width + u_width)
+        self._memory = mmap.mmap(-1, 8 * floats + 8 * len(optimizers))
+        view = np.frombuffer(self._memory, dtype=np.float64, count=floats)
+        steps = np.frombuffer(self._memory, np.int64, len(optimizers), offset=8 * floats)
+        start = 0
+        for k, (opt, n) in enumerate(zip(optimizers, sizes, strict=True)):
+            opt.net.move_to(view[start : start + n])
+            opt.move_to(view[start + n : start + 3 * n].reshape(2, n), steps[k : k + 1])
+            start += 3 * n
+        self._x = view[start : start + max_updates * max_rows * x_width].reshape(
+            max_updates, max_rows, x_width
+        )
+        start += self._x.size
+        self._u = view[start:].reshape(max_updates, max_rows, u_width)
+        ours, theirs = multiprocessing.Pipe()
+        context = multiprocessing.get_context("fork")
+        self._process = context.Process(
+            target=_serve,
+            args=(theirs, ours, list(optimizers), step, options, self._x, self._u),
+            name="nicu-arm update worker",
+            daemon=True,
+        )
+        self._process.start()
+        theirs.close()
+        self._connection: Connection | None = ours
+        self._pending = False
+
+    def submit(self, batches: Sequence[tuple[np.ndarray, np.ndarray]]) -> None:
+        """Hand over minibatches ``[(x, u), ...]`` (all of one row count) to be stepped in order;
+        returns at once (after the previous ones are done)."""
+        self.wait()
+        rows = len(batches[0][0]) if batches else 0
+        for k, (x, u) in enumerate(batches):
+            self._x[k, :rows] = x
+            self._u[k, :rows] = u
+        self._send(_HEADER.pack(len(batches), rows))
+        self._pending = True
+
+    def wait(self) -> None:
+        """Return once every submitted update is done; raise what the worker raised."""
+        if not self._pending:
+            return
+        self._pending = False
+        reply = self._receive()
+        if reply != _DONE:
+            raise RuntimeError(f"the update worker failed:\n{reply.decode(errors='replace')}")
+
+    def close(self) -> None:
+        """Wait for the last update, then stop the worker. Safe to call twice."""
+        if self._connection is None:
+            return
+        try:
+            self.wait()
+        finally:
+            self._connection.close()
+            self._connection = None
+            self._process.join(timeout=5)
+
+    def __enter__(self) -> UpdateWorker:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
+
+    def _send(self, message: bytes) -> None:
+        if self._connection is None:
+            raise RuntimeError("the update worker is closed")
+        self._connection.send_bytes(message)
+
+    def _receive(self) -> bytes:
+        if self._connection is None:
+            raise RuntimeError("the update worker is closed")
+        try:
+            return self._connection.recv_bytes()
+        except EOFError:
+            raise RuntimeError(
+                f"the update worker exited (code {self._process.exitcode})"
+            ) from None
+
+
+def _serve(
+    connection: Connection,
+    parents_end: Connection,
+    optimizers: list[Adam],
+    step_name: str,
+    options: dict[str, Any],
+    x: np.ndarray,
+    u: np.ndarray,
+) -> None:
+    """The worker's loop: step the minibatches each message names, answer when done."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    parents_end.close()  # so that the main process closing or dying ends the loop
+    module, function = step_name.split(":")
+    step: StepFunction = getattr(importlib.import_module(module), function)
+    while True:
+        try:
+            message = connection.recv_bytes()
+        except EOFError:
+            return
+        updates, rows = _HEADER.unpack(message)
+        try:
+            for k in range(updates):
+                step(optimizers, x[k, :rows], u[k, :rows], **options)
+        except Exception:  # reported to the main process, which raises it
+            connection.send_bytes(traceback.format_exc().encode())
+        else:
+            connection.send_bytes(_DONE)

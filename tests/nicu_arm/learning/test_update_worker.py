@@ -1,0 +1,77 @@
+"""The update worker: the default method's updates in a second process give the same weights."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from nicu_arm.learning.evaluation import Evaluator
+from nicu_arm.learning.kinematic_arms import NicuChainArm
+from nicu_arm.learning.methods import make_method
+from nicu_arm.learning.mlp import MLP, Adam
+from nicu_arm.learning.run import BabblingRun
+from nicu_arm.learning.test_sets import dense_set, fixed_set
+from nicu_arm.learning.update_worker import UpdateWorker, worker_available
+
+pytestmark = pytest.mark.skipif(not worker_available(), reason="needs fork and two CPUs")
+
+
+def _evaluator(arm: NicuChainArm) -> Evaluator:
+    return Evaluator(
+        arm.forward,
+        dense=dense_set(arm.forward, arm.joint_ranges, 200),
+        fixed=fixed_set(arm.forward, arm.joint_ranges, 0.05, 30, 2000),
+    )
+
+
+def _run(worker: bool) -> BabblingRun:
+    arm = NicuChainArm()
+    method = make_method("default", arm.joint_ranges, arm.home, seed=3)
+    if worker:
+        method.use_update_worker()
+    return BabblingRun(arm, method, _evaluator(arm), eval_every_samples=100)
+
+
+def test_updates_in_the_worker_give_the_same_weights_bit_for_bit(tmp_path: Path) -> None:
+    in_process = _run(worker=False)
+    in_process.run(500)
+    split = _run(worker=True)
+    split.run(250)
+    split.save_checkpoint(tmp_path)
+    split.method.close()
+    arm = NicuChainArm()
+    resumed = BabblingRun.resume(tmp_path, arm, _evaluator(arm), eval_every_samples=100)
+    resumed.method.use_update_worker()
+    resumed.run(250)
+    a, b = in_process.method.state(), resumed.method.state()
+    resumed.method.close()
+    assert a[0].keys() == b[0].keys()
+    for key in a[0]:
+        np.testing.assert_array_equal(a[0][key], b[0][key], err_msg=key)
+    assert a[1] == b[1]
+
+
+def test_a_step_that_fails_in_the_worker_raises_here() -> None:
+    optimizer = Adam(MLP([2, 3, 1], "tanh", "linear"))
+    with UpdateWorker([optimizer], "operator:truediv", {}, 1, 4, 2, 1) as worker:
+        worker.submit([(np.zeros((4, 2)), np.zeros((4, 1)))])
+        with pytest.raises(RuntimeError, match=r"(?s)the update worker failed:.*TypeError"):
+            worker.wait()
+        worker.wait()  # reported once
+
+
+def test_closing_ends_the_worker_and_keeps_the_weights() -> None:
+    optimizer = Adam(MLP([2, 3, 1], "tanh", "linear"))
+    before = optimizer.net.flat.copy()
+    worker = UpdateWorker(
+        [optimizer], "nicu_arm.learning.methods.default:distal_teacher_step", {}, 1, 4, 2, 1
+    )
+    process = worker._process
+    worker.close()
+    worker.close()
+    assert not process.is_alive()
+    np.testing.assert_array_equal(optimizer.net.flat, before)
+    with pytest.raises(RuntimeError, match="closed"):
+        worker.submit([(np.zeros((4, 2)), np.zeros((4, 1)))])
