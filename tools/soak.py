@@ -28,6 +28,7 @@ import os
 import sys
 import tempfile
 import time
+from contextlib import closing
 from pathlib import Path
 from typing import Any
 
@@ -40,6 +41,7 @@ from nicu_arm.kinematics import Kinematics
 from nicu_arm.learning import BabblingRun, make_method
 from nicu_arm.learning.arm_adapter import LearnedJoints
 from nicu_arm.learning.job import evaluator_for
+from nicu_arm.learning.update_worker import worker_available
 from nicu_arm.robot_config import RobotConfig, load_robot
 
 
@@ -93,13 +95,16 @@ def soak(
                 eval_every_lines=10**9,
                 eval_every_samples=10**9,
             )
+            if worker_available():  # as nicu-arm babble does
+                run.method.use_update_worker()
             start = time.perf_counter()
             crashed: str | None = None
-            try:
-                run.run(samples)
-            except Exception as error:  # a soak test reports any crash
-                crashed = f"{type(error).__name__}: {error}"
-                run.evaluate()
+            with closing(run.method):
+                try:
+                    run.run(samples)
+                except Exception as error:  # a soak test reports any crash
+                    crashed = f"{type(error).__name__}: {error}"
+                    run.evaluate()
             wall = time.perf_counter() - start
             mismatches = np.array(arm.mismatches_mm)
             return {
