@@ -13,7 +13,9 @@ from pathlib import Path
 import pytest
 
 from nicu_arm.cli import main
+from nicu_arm.learning.methods import default as default_method
 from nicu_arm.learning.model import load_model
+from nicu_arm.learning.update_worker import UpdateWorker, worker_available
 
 OUTPUTS = {
     "weights.npz",
@@ -144,3 +146,20 @@ def test_ctrl_c_saves_a_checkpoint_that_resumes(tmp_path: Path) -> None:
     )
     assert resumed.returncode == 0, resumed.stderr
     assert json.loads((out / "run.json").read_text())["samples"] == saved + 10
+
+
+@pytest.mark.skipif(not worker_available(), reason="needs fork and two CPUs")
+def test_babble_makes_the_default_methods_updates_in_a_worker_and_stops_it(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    started: list[UpdateWorker] = []
+
+    class Recorded(UpdateWorker):
+        def __init__(self, *args: object, **kwargs: object) -> None:
+            super().__init__(*args, **kwargs)  # type: ignore[arg-type]
+            started.append(self)
+
+    monkeypatch.setattr(default_method, "UpdateWorker", Recorded)
+    assert main(["babble", "--samples", "60", "--out", str(tmp_path / "run")]) == 0
+    assert len(started) == 1
+    assert not started[0]._process.is_alive()  # closed with the run
