@@ -91,6 +91,7 @@ class Method(ABC):
 
     def predict(self, goals: np.ndarray) -> np.ndarray:
         """Goals (N, 3) metres → joints (N, n) radians, clipped to the ranges."""
+        self.finish_updates()
         return self.model.predict(goals)
 
     # -- where the updates run ---------------------------------------------------------------
@@ -117,6 +118,7 @@ class Method(ABC):
 
     def state(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         """Full state: ``(arrays, meta)``; see the module docstring."""
+        self.finish_updates()
         arrays = {f"net/{k}": v for k, v in self.model.net.params().items()}
         arrays.update(self.extra_arrays())
         line = {}
@@ -138,6 +140,7 @@ class Method(ABC):
 
     def load_state(self, arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> None:
         """Restore :meth:`state` into a method built with the same hyper-parameters."""
+        self.finish_updates()
         self.model.net.set_params({k[4:]: v for k, v in arrays.items() if k.startswith("net/")})
         self.load_extra_arrays(arrays)
         self.rng.bit_generator.state = meta["rng"]

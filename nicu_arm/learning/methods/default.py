@@ -267,18 +267,6 @@ class DefaultMethod(Method):
             self._worker.close()
             self._worker = None
 
-    def predict(self, goals: np.ndarray) -> np.ndarray:
-        self.finish_updates()
-        return super().predict(goals)
-
-    def state(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-        self.finish_updates()
-        return super().state()
-
-    def load_state(self, arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> None:
-        self.finish_updates()
-        super().load_state(arrays, meta)
-
     # -- state ------------------------------------------------------------------------------
 
     def extra_arrays(self) -> dict[str, np.ndarray]:
