@@ -15,7 +15,6 @@ main process closes its pipe or dies. It needs the ``fork`` start method (Linux,
 
 from __future__ import annotations
 
-import importlib
 import mmap
 import multiprocessing
 import os
@@ -46,9 +45,10 @@ def worker_available() -> bool:
 
 
 class UpdateWorker:
-    """Runs ``step`` (``"module:function"``, a :data:`StepFunction`) on ``optimizers`` in a forked
-    process, on up to ``max_updates`` minibatches of up to ``max_rows`` rows of ``x_width`` and
-    ``u_width`` columns per :meth:`submit`; ``options`` are passed to it as keywords.
+    """Runs ``step`` (a :data:`StepFunction`; the forked process has it as this one does) on
+    ``optimizers`` in a forked process, on up to ``max_updates`` minibatches of up to
+    ``max_rows`` rows of ``x_width`` and ``u_width`` columns per :meth:`submit`; ``options`` are
+    passed to it as keywords.
 
     Moves the optimizers' parameters, moments and step counts into memory shared with the
     worker. Use as a context manager or call :meth:`close`.
@@ -57,7 +57,7 @@ class UpdateWorker:
     def __init__(
         self,
         optimizers: Sequence[Adam],
-        step: str,
+        step: StepFunction,
         options: dict[str, Any],
         max_updates: int,
         max_rows: int,
@@ -149,7 +149,7 @@ def _serve(
     connection: Connection,
     parents_end: Connection,
     optimizers: list[Adam],
-    step_name: str,
+    step: StepFunction,
     options: dict[str, Any],
     x: np.ndarray,
     u: np.ndarray,
@@ -158,8 +158,6 @@ def _serve(
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
     parents_end.close()  # so that the main process closing or dying ends the loop
-    module, function = step_name.split(":")
-    step: StepFunction = getattr(importlib.import_module(module), function)
     while True:
         try:
             message = connection.recv_bytes()

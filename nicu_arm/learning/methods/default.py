@@ -248,7 +248,7 @@ class DefaultMethod(Method):
             h = self.hyper
             self._worker = UpdateWorker(
                 [self.forward_opt, self.inverse_opt],
-                f"{__name__}:distal_teacher_step",
+                distal_teacher_step,
                 {"redundancy_weight": h["redundancy_weight"]},
                 max_updates=int(h["updates_per_sample"]),
                 max_rows=int(h["batch_size"]),

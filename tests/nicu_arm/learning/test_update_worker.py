@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import operator
 from pathlib import Path
 
 import numpy as np
@@ -10,6 +11,7 @@ import pytest
 from nicu_arm.learning.evaluation import Evaluator
 from nicu_arm.learning.kinematic_arms import NicuChainArm
 from nicu_arm.learning.methods import make_method
+from nicu_arm.learning.methods.default import distal_teacher_step
 from nicu_arm.learning.mlp import MLP, Adam
 from nicu_arm.learning.run import BabblingRun
 from nicu_arm.learning.test_sets import dense_set, fixed_set
@@ -55,7 +57,7 @@ def test_updates_in_the_worker_give_the_same_weights_bit_for_bit(tmp_path: Path)
 
 def test_a_step_that_fails_in_the_worker_raises_here() -> None:
     optimizer = Adam(MLP([2, 3, 1], "tanh", "linear"))
-    with UpdateWorker([optimizer], "operator:truediv", {}, 1, 4, 2, 1) as worker:
+    with UpdateWorker([optimizer], operator.truediv, {}, 1, 4, 2, 1) as worker:
         worker.submit([(np.zeros((4, 2)), np.zeros((4, 1)))])
         with pytest.raises(RuntimeError, match=r"(?s)the update worker failed:.*TypeError"):
             worker.wait()
@@ -65,9 +67,7 @@ def test_a_step_that_fails_in_the_worker_raises_here() -> None:
 def test_closing_ends_the_worker_and_keeps_the_weights() -> None:
     optimizer = Adam(MLP([2, 3, 1], "tanh", "linear"))
     before = optimizer.net.flat.copy()
-    worker = UpdateWorker(
-        [optimizer], "nicu_arm.learning.methods.default:distal_teacher_step", {}, 1, 4, 2, 1
-    )
+    worker = UpdateWorker([optimizer], distal_teacher_step, {}, 1, 4, 2, 1)
     process = worker._process
     worker.close()
     worker.close()
