@@ -52,12 +52,18 @@ def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
 
 
 def rpy_of_matrix(matrix: np.ndarray) -> tuple[float, float, float]:
-    """The URDF roll, pitch, yaw (radians) of a rotation matrix; inverse of :func:`rpy_matrix`
-    for pitch in (-pi/2, pi/2)."""
-    pitch = float(np.arcsin(-np.clip(matrix[2, 0], -1.0, 1.0)))
-    roll = float(np.arctan2(matrix[2, 1], matrix[2, 2]))
-    yaw = float(np.arctan2(matrix[1, 0], matrix[0, 0]))
-    return roll, pitch, yaw
+    """The URDF roll, pitch, yaw (radians) of a rotation matrix, pitch in [-pi/2, pi/2]; the
+    inverse of :func:`rpy_matrix`. At pitch +-pi/2 (gimbal lock) roll and yaw turn about the
+    same axis, and the yaw is folded into the roll."""
+    pitch = float(np.arctan2(-matrix[2, 0], np.hypot(matrix[0, 0], matrix[1, 0])))
+    general = (
+        float(np.arctan2(matrix[2, 1], matrix[2, 2])),
+        pitch,
+        float(np.arctan2(matrix[1, 0], matrix[0, 0])),
+    )
+    # near the lock the general formulas divide rounding errors by cos(pitch)
+    locked = (float(np.arctan2(-matrix[1, 2], matrix[1, 1])), pitch, 0.0)
+    return min(general, locked, key=lambda rpy: float(np.abs(rpy_matrix(*rpy) - matrix).max()))
 
 
 def _floats(text: str | None, default: str, path: str, where: str) -> np.ndarray:

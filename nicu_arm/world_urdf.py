@@ -1,10 +1,20 @@
-"""The URDF a simulated world is built from: the robot's, with the joints no servo drives welded
-and, if asked, a reality gap on the arm's chain (:mod:`nicu_arm.reality_gap`).
+"""The URDF a simulated world is built from: the robot's, with the joints no servo drives welded,
+the links that can never move folded into the base link and, if asked, a reality gap on the
+arm's chain (:mod:`nicu_arm.reality_gap`).
 
 Welding: a movable URDF joint that is not in the robot config (NICU's left arm, for one) has no
 servo on the bus; the world would only hold it at its zero. As a ``fixed`` joint at that same
 zero it is the same rigid body for the arm that moves, and PyBullet's solver has half the degrees
 of freedom to integrate at every step (NICU: 6 instead of 12, about 40 % less time per step).
+
+Folding: PyBullet still carries every welded link through each step (its kinematics, bounding
+box and contact pairs). A link welded to the fixed base by fixed joints all the way, with nothing
+movable below it, is part of the base: its visual and collision shapes move into the base link
+(their origins composed with the fixed joints', metres and radians) and the link goes; its
+inertia goes too, as the world's base is fixed. Contacts with those shapes are contacts with the
+base, and the arm's motion is the same bit for bit until it touches one (NICU: 19 links to 9,
+about 40 % less time per step again). Links the software names stay: the base and hand links,
+and a configured camera's link and the link it hides.
 The software's own kinematics, collision check and test sets keep reading the robot's URDF.
 """
 
@@ -13,7 +23,9 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-from nicu_arm.kinematics import MOVABLE_JOINT_TYPES
+import numpy as np
+
+from nicu_arm.kinematics import MOVABLE_JOINT_TYPES, rpy_matrix, rpy_of_matrix
 from nicu_arm.reality_gap import RealityGap, perturb_chain
 from nicu_arm.robot_config import RobotConfig
 
@@ -22,8 +34,9 @@ __all__ = ["write_world_urdf"]
 
 def write_world_urdf(robot: RobotConfig, gap: RealityGap | None, directory: Path) -> Path:
     """Write the world's copy of ``robot``'s URDF into ``directory`` and return its path: joints
-    without a servo welded at zero, ``gap``'s errors on the chain base link -> hand link; mesh
-    file names made absolute so the copy loads from anywhere."""
+    without a servo welded at zero, links that cannot move folded into the base link, ``gap``'s
+    errors on the chain base link -> hand link; mesh file names made absolute so the copy loads
+    from anywhere."""
     source = robot.urdf_path
     tree = ET.parse(source)
     root = tree.getroot()
@@ -31,6 +44,7 @@ def write_world_urdf(robot: RobotConfig, gap: RealityGap | None, directory: Path
     for joint in root.iter("joint"):
         if joint.get("type") in MOVABLE_JOINT_TYPES and joint.get("name") not in driven:
             joint.set("type", "fixed")
+    _fold_static_links(root, robot.base_link, _named_links(robot))
     if gap is not None:
         perturb_chain(root, robot.base_link, robot.hand_link, gap, str(source))
     for mesh in root.iter("mesh"):
@@ -41,3 +55,72 @@ def write_world_urdf(robot: RobotConfig, gap: RealityGap | None, directory: Path
     path = directory / f"{source.stem}-world.urdf"
     tree.write(path, encoding="utf-8", xml_declaration=True)
     return path
+
+
+def _named_links(robot: RobotConfig) -> set[str]:
+    """The links the software finds by name in the world: the hand, and a camera's link and
+    its parent (which the camera hides); the parent is found when folding."""
+    named = {robot.hand_link}
+    if robot.camera is not None:
+        named.add(robot.camera.link)
+    return named
+
+
+def _fold_static_links(root: ET.Element, base_link: str, named: set[str]) -> None:
+    """Fold into ``base_link`` every link welded to it with no movable joint and no link of
+    ``named`` (or their parents) in its subtree (see the module docstring); in place."""
+    links = {link.get("name", ""): link for link in root.findall("link")}
+    joint_to: dict[str, ET.Element] = {}  # child link -> the joint it hangs from
+    children: dict[str, list[str]] = {name: [] for name in links}
+    for joint in root.findall("joint"):
+        parent, child = joint.find("parent"), joint.find("child")
+        if parent is not None and child is not None:
+            joint_to[child.get("link", "")] = joint
+            children.setdefault(parent.get("link", ""), []).append(child.get("link", ""))
+    keep = set(named) | {_parent(joint_to[name]) for name in named if name in joint_to}
+
+    def static_subtree(name: str) -> bool:
+        if name in keep or joint_to[name].get("type") != "fixed":
+            return False
+        return all(static_subtree(child) for child in children.get(name, []))
+
+    def fold(name: str, base_from_parent: np.ndarray) -> None:
+        joint = joint_to[name]
+        base_from_link = base_from_parent @ _origin(joint)
+        link = links[name]
+        for element in link:
+            if element.tag in ("visual", "collision"):
+                _set_origin(element, base_from_link @ _origin(element))
+                links[base_link].append(element)
+        root.remove(link)
+        root.remove(joint)
+        for child in children.get(name, []):
+            fold(child, base_from_link)
+
+    for name in list(children.get(base_link, [])):
+        if static_subtree(name):
+            fold(name, np.eye(4))
+
+
+def _parent(joint: ET.Element) -> str:
+    parent = joint.find("parent")
+    return "" if parent is None else parent.get("link", "")
+
+
+def _origin(element: ET.Element) -> np.ndarray:
+    """The (4, 4) transform of an element's ``<origin>`` (identity without one)."""
+    origin = element.find("origin")
+    transform = np.eye(4)
+    if origin is not None:
+        transform[:3, :3] = rpy_matrix(*(float(v) for v in origin.get("rpy", "0 0 0").split()))
+        transform[:3, 3] = [float(v) for v in origin.get("xyz", "0 0 0").split()]
+    return transform
+
+
+def _set_origin(element: ET.Element, transform: np.ndarray) -> None:
+    """Write ``transform`` (4, 4) as the element's ``<origin>``, at full float precision."""
+    origin = element.find("origin")
+    if origin is None:
+        origin = ET.SubElement(element, "origin")
+    origin.set("xyz", " ".join(repr(float(v)) for v in transform[:3, 3]))
+    origin.set("rpy", " ".join(repr(v) for v in rpy_of_matrix(transform[:3, :3])))

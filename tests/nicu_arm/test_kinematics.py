@@ -8,9 +8,11 @@ from collections.abc import Iterator
 import numpy as np
 import pybullet as p
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from hal.errors import ConfigError
-from nicu_arm.kinematics import Kinematics
+from nicu_arm.kinematics import Kinematics, rpy_matrix, rpy_of_matrix
 from nicu_arm.robot_config import RobotConfig, load_robot
 from urdf import URDF_DIR
 
@@ -207,3 +209,22 @@ def test_robot_configs_match_their_urdf(robot: RobotConfig) -> None:
     learn = [j.urdf_joint for j in robot.learn_joints]
     assert learn
     assert set(learn) <= set(chain.chain_joint_names)
+
+
+_ANGLE = st.floats(-np.pi, np.pi)
+
+
+@given(_ANGLE, st.floats(-np.pi / 2, np.pi / 2), _ANGLE, st.floats(-1.0, 1.0))
+def test_rpy_of_matrix_gives_back_the_rotation(
+    roll: float, pitch: float, yaw: float, split: float
+) -> None:
+    """Also of a product of rotations (rounded entries) at or next to gimbal lock (pitch
+    +-pi/2), where roll and yaw share an axis."""
+    rotation = rpy_matrix(0.0, split, yaw) @ rpy_matrix(roll, pitch - split, 0.0)
+    assert np.abs(rpy_matrix(*rpy_of_matrix(rotation)) - rotation).max() < 1e-14
+
+
+def test_rpy_of_matrix_at_gimbal_lock() -> None:
+    for pitch in (np.pi / 2, -np.pi / 2):
+        rotation = rpy_matrix(0.0, pitch / 2, 0.4) @ rpy_matrix(-1.1, pitch / 2, 0.0)
+        assert np.abs(rpy_matrix(*rpy_of_matrix(rotation)) - rotation).max() < 1e-14

@@ -47,8 +47,15 @@ def test_a_goal_inside_the_range_is_reached_without_load() -> None:
         bus = Bus(open_virtual_port(hardware.bus, robot.bus.baudrate), robot.bus.baudrate)
         lower, _ = hardware.pybullet_world().joint_limits(joint.urdf_joint)
         inside = joint.sim_mounting_offset + radians_to_ticks(joint.direction * lower / 2, 4096)
+        for other in robot.joints:  # the rest of the arm holds still, clear of the body
+            if other is not joint:
+                other_table = control_table(other.model)
+                present = bus.read(other.servo_id, other_table, "present_position")
+                bus.write(other.servo_id, other_table, "goal_position", present)
+                bus.write(other.servo_id, other_table, "torque_enable", 1)
         bus.write(elbow, table, "goal_position", inside)
         bus.write(elbow, table, "torque_enable", 1)
         hardware.bus.wait(2.0)
+        assert abs(bus.read(elbow, table, "present_position") - inside) <= 2
         assert bus.read(elbow, table, "present_load") & 0x3FF < 900  # gravity only, no stall
         assert bus.read(elbow, table, "torque_limit") > 0
