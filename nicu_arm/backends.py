@@ -145,7 +145,11 @@ class SerialBackend(Backend):
 
 class SimBackend(Backend):
     """The simulator behind a ``sim:`` port: simulated time, the true hand, a calibration made
-    unattended when there is none yet."""
+    unattended when there is none yet.
+
+    The arm's waits only move the virtual bus's clock (:meth:`~hal.virtual.bus.VirtualBus.elapse`):
+    the world and the servos' firmware catch up at the next packet, or when the world is looked
+    at, in one go rather than once for the wait and once for the packet."""
 
     name: BackendName = "sim"
     default_sensor: SensorName = "world"
@@ -153,7 +157,7 @@ class SimBackend(Backend):
     def __init__(self, robot: RobotConfig, hardware: VirtualHardware) -> None:
         bus = hardware.bus
         super().__init__(
-            robot, bus.wait, lambda: bus.now, robot.safety.moving_speed, SIM_POLL_INTERVAL_S
+            robot, bus.elapse, lambda: bus.now, robot.safety.moving_speed, SIM_POLL_INTERVAL_S
         )
         self.hardware = hardware
 

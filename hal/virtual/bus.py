@@ -278,8 +278,9 @@ class VirtualBus:
         self._sync()
 
     def elapse(self, seconds: float) -> None:
-        """Let ``seconds`` of simulated time pass on the wire (a port waiting for reply bytes);
-        the World and the servos catch up when their state is next needed."""
+        """Let ``seconds`` of simulated time pass on the wire (a port waiting for reply bytes, a
+        client waiting between polls); the World and the servos catch up when their state is next
+        needed, in one go."""
         if seconds > 0:
             self._advance_to(self._now + seconds)
 

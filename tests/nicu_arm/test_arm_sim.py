@@ -151,3 +151,32 @@ def test_the_arm_moves_with_fast_sync_reads_when_the_config_asks(
         assert opened.arm.bus.fast_sync_read
         result = opened.arm.move(home(robot))
         assert np.all(np.abs(result.joints - home(robot)) < 3 * TICK)
+
+
+def test_waits_that_only_move_the_clock_change_nothing(
+    nicu: RobotConfig, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The simulator's arm lets the world and the firmware catch up at the next packet; with
+    them stepped at every wait instead, the same moves end in the same readings, bit for bit."""
+    monkeypatch.setenv("NICU_ARM_HOME", str(tmp_path))
+    rng = np.random.default_rng(5)
+    outcomes = []
+    for eager in (False, True):
+        with open_session(nicu, f"sim:{nicu.name}") as opened:
+            bus = opened.simulator.bus
+            if eager:
+                opened.arm._wait = bus.wait
+            bounds = opened.arm.policy.limits
+            start = bus.now  # the first session calibrates first
+            readings = []
+            for _ in range(6):
+                target = rng.uniform(bounds[:, 0], bounds[:, 1]) * 0.3 + home(nicu) * 0.7
+                result = opened.arm.move(target)
+                readings.append(np.concatenate([result.joints, result.position]))
+            temperatures = opened.arm.temperatures()
+            outcomes.append((np.array(readings), temperatures, bus.now - start))
+        rng = np.random.default_rng(5)
+    (lazy, lazy_heat, lazy_time), (eager_run, eager_heat, eager_time) = outcomes
+    assert np.ptp(lazy[:, 0]) > 0.01  # it moved
+    assert np.array_equal(lazy, eager_run)
+    assert np.array_equal(lazy_heat, eager_heat) and math.isclose(lazy_time, eager_time)
