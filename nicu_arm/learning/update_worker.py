@@ -8,6 +8,11 @@ map, so both see the same numbers) and runs a step function on the minibatches i
 result is the same as updating in-process, bit for bit: the same function runs on the same
 arrays, only elsewhere. Whoever reads or writes the networks first calls :meth:`wait`.
 
+Handing over takes a pipe message each way. A process blocked on a pipe takes about 0.1 ms to wake
+on a virtual machine (its CPU sleeps), as long as a fifth of an update, so each side first polls
+its pipe for up to :data:`POLL_BEFORE_BLOCKING_S` before it blocks: while the arm babbles, an
+update is handed over about every 1.5 ms and the worker is awake to take it.
+
 The worker ignores Ctrl-C and SIGTERM (the main process saves and closes it) and exits when the
 main process closes its pipe or dies. It needs the ``fork`` start method (Linux, macOS);
 :func:`worker_available` says whether it can run here.
@@ -20,6 +25,7 @@ import multiprocessing
 import os
 import signal
 import struct
+import time
 import traceback
 from collections.abc import Callable, Sequence
 from multiprocessing.connection import Connection
@@ -29,7 +35,7 @@ import numpy as np
 
 from nicu_arm.learning.mlp import Adam
 
-__all__ = ["StepFunction", "UpdateWorker", "worker_available"]
+__all__ = ["POLL_BEFORE_BLOCKING_S", "StepFunction", "UpdateWorker", "worker_available"]
 
 StepFunction = Callable[..., None]
 """``step(optimizers, x, u, **options)``: one update of the optimizers' networks on a minibatch
@@ -37,6 +43,17 @@ StepFunction = Callable[..., None]
 
 _HEADER = struct.Struct("<ii")  # updates in this message, rows per minibatch
 _DONE = b"d"
+
+POLL_BEFORE_BLOCKING_S = 0.005
+"""Seconds either side polls its pipe for the next message before it blocks on it."""
+
+
+def _receive_soon(connection: Connection) -> bytes:
+    """The next message, polled for up to :data:`POLL_BEFORE_BLOCKING_S`, then waited for."""
+    deadline = time.perf_counter() + POLL_BEFORE_BLOCKING_S
+    while not connection.poll(0) and time.perf_counter() < deadline:
+        pass
+    return connection.recv_bytes()
 
 
 def worker_available() -> bool:
@@ -138,7 +155,7 @@ class UpdateWorker:
         if self._connection is None:
             raise RuntimeError("the update worker is closed")
         try:
-            return self._connection.recv_bytes()
+            return _receive_soon(self._connection)
         except EOFError:
             raise RuntimeError(
                 f"the update worker exited (code {self._process.exitcode})"
@@ -160,7 +177,7 @@ def _serve(
     parents_end.close()  # so that the main process closing or dying ends the loop
     while True:
         try:
-            message = connection.recv_bytes()
+            message = _receive_soon(connection)
         except EOFError:
             return
         updates, rows = _HEADER.unpack(message)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import operator
+import time
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +16,11 @@ from nicu_arm.learning.methods.default import distal_teacher_step
 from nicu_arm.learning.mlp import MLP, Adam
 from nicu_arm.learning.run import BabblingRun
 from nicu_arm.learning.test_sets import dense_set, fixed_set
-from nicu_arm.learning.update_worker import UpdateWorker, worker_available
+from nicu_arm.learning.update_worker import (
+    POLL_BEFORE_BLOCKING_S,
+    UpdateWorker,
+    worker_available,
+)
 
 pytestmark = pytest.mark.skipif(not worker_available(), reason="needs fork and two CPUs")
 
@@ -75,3 +80,22 @@ def test_closing_ends_the_worker_and_keeps_the_weights() -> None:
     np.testing.assert_array_equal(optimizer.net.flat, before)
     with pytest.raises(RuntimeError, match="closed"):
         worker.submit([(np.zeros((4, 2)), np.zeros((4, 1)))])
+
+
+def _adam_step(optimizers: list[Adam], x: np.ndarray, u: np.ndarray) -> None:
+    optimizers[0].step(x, u)
+
+
+def test_a_worker_idle_past_its_polling_takes_the_next_update() -> None:
+    """After a pause longer than it polls its pipe the worker blocks on it, and wakes for the
+    next update; the updates are the same as in-process."""
+    rng = np.random.default_rng(2)
+    batches = [(rng.normal(size=(4, 2)), rng.normal(size=(4, 1))) for _ in range(3)]
+    here, there = (Adam(MLP([2, 3, 1], "tanh", "linear")) for _ in range(2))
+    with UpdateWorker([there], _adam_step, {}, 1, 4, 2, 1) as worker:
+        for x, u in batches:
+            here.step(x, u)
+            worker.submit([(x, u)])
+            time.sleep(3 * POLL_BEFORE_BLOCKING_S)
+            worker.wait()
+            np.testing.assert_array_equal(there.net.flat, here.net.flat)
