@@ -14,8 +14,7 @@ import logging
 import threading
 import weakref
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
-from typing import Any, TypeVar
+from typing import Any, NamedTuple, TypeVar
 
 from dynamixel_sdk import PortHandler
 from dynamixel_sdk.robotis_def import (
@@ -67,8 +66,7 @@ BUS_FAULT_KINDS = ("timeout", "corrupt", "recovered", "gave_up")
 """The keys of :attr:`Bus.fault_counts`."""
 
 
-@dataclass(frozen=True)
-class StatusReply:
+class StatusReply(NamedTuple):
     """The parameters and the raw error byte of one status packet."""
 
     data: bytes

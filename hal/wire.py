@@ -106,6 +106,7 @@ class Wire:
 
     def __init__(self) -> None:
         self.handler: PacketHandler = self._make_handler()
+        self._bulk_params: dict[tuple[tuple[int, tuple[int, int]], ...], list[int]] = {}
 
     def _make_handler(self) -> Any:
         raise NotImplementedError
@@ -165,11 +166,19 @@ class Wire:
         raise ValueError(f"Protocol {self.protocol:.1f} has no fast reads")
 
     def _bulk_read_param(self, port: Any, spans: Mapping[int, tuple[int, int]]) -> list[int]:
-        group = GroupBulkRead(port, self.handler)
-        for servo_id, (start, length) in spans.items():
-            group.addParam(servo_id, start, length)
-        group.makeParam()
-        return list(group.param)
+        """The SDK's BULK_READ parameters for ``spans``; cached (a client repeats its reads)."""
+        key = tuple(spans.items())
+        param = self._bulk_params.get(key)
+        if param is None:
+            group = GroupBulkRead(port, self.handler)
+            for servo_id, (start, length) in spans.items():
+                group.addParam(servo_id, start, length)
+            group.makeParam()
+            param = list(group.param)
+            if len(self._bulk_params) >= 64:
+                self._bulk_params.clear()
+            self._bulk_params[key] = param
+        return list(param)
 
     def servo_error(
         self, servo_id: int, error: int, context: str, hardware_status: int | None = None

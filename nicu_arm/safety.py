@@ -17,7 +17,7 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -42,8 +42,7 @@ __all__ = [
 _log = logging.getLogger(__name__)
 
 
-@dataclass(frozen=True)
-class ServoReading:
+class ServoReading(NamedTuple):
     """What the watchdog looks at for one servo: load in percent of the torque limit (signed),
     temperature in °C, supply voltage in volts."""
 

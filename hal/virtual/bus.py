@@ -247,6 +247,11 @@ class VirtualBus:
                 break
         return total
 
+    def has_arrivals(self) -> bool:
+        """Whether a reply byte has arrived and waits to be read (what :meth:`read` would find)."""
+        incoming = self._incoming
+        return bool(incoming) and incoming[0].first <= self._now + _EPSILON
+
     def clear(self) -> None:
         """Drop the reply bytes that have arrived (bytes still in flight stay)."""
         self.read(self.available())

@@ -9,7 +9,7 @@ instruction. Each protocol's dispatch (:mod:`hal.virtual.protocol1_dispatch`,
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from hal.packet_stream import InstructionPacket, ParsedPacket
 from hal.protocol1 import BROADCAST_ID  # Protocol 2.0 takes the same broadcast ID from here
@@ -18,8 +18,7 @@ from hal.virtual.firmware import Firmware
 __all__ = ["Addressed", "InstructionDispatch"]
 
 
-@dataclass(frozen=True)
-class Addressed:
+class Addressed(NamedTuple):
     """A packet this servo takes: the instruction, whether its checksum (1.0) or CRC (2.0) was
     right, the servo's own ID and whether the packet was broadcast."""
 

@@ -15,7 +15,7 @@ joint angles, directions and mounting offsets stay inside the world.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 __all__ = ["DriveCommand", "JointModel", "ShaftState", "World"]
 
@@ -45,8 +45,7 @@ class DriveCommand:
         return cls(False, angle, max_speed, 0.0, 0, 0, 0)
 
 
-@dataclass(frozen=True)
-class ShaftState:
+class ShaftState(NamedTuple):
     """The measured state of the output shaft.
 
     ``angle`` in radians, ``velocity`` in rad/s (counter-clockwise positive), ``torque`` the

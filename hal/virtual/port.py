@@ -64,7 +64,8 @@ class VirtualPortHandler(PortHandler):  # type: ignore[misc]
             self._let_time_pass(length)  # so the SDK's timeout still elapses
             return b""
         bus = self.bus
-        data = bus.read(length)  # what has arrived; then wait for the rest, as the SDK expects
+        # what has arrived; then wait for the rest, as the SDK expects
+        data = bus.read(length) if bus.has_arrivals() else b""
         if len(data) < length:
             self._let_time_pass(length - len(data))
             data += bus.read(length - len(data))
