@@ -13,6 +13,10 @@ on a virtual machine (its CPU sleeps), as long as a fifth of an update, so each 
 its pipe for up to :data:`POLL_BEFORE_BLOCKING_S` before it blocks: while the arm babbles, an
 update is handed over about every 1.5 ms and the worker is awake to take it.
 
+Both processes keep BLAS to one thread while the worker runs (``threadpoolctl``): the networks'
+matrices are small, and BLAS threads that wait spinning for their next call took the core the
+other process needed (a 10,000-sample babble ran about 0.7 s longer with OpenBLAS' default two).
+
 The worker ignores Ctrl-C and SIGTERM (the main process saves and closes it) and exits when the
 main process closes its pipe or dies. It needs the ``fork`` start method (Linux, macOS);
 :func:`worker_available` says whether it can run here.
@@ -32,6 +36,7 @@ from multiprocessing.connection import Connection
 from typing import Any
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from nicu_arm.learning.mlp import Adam
 
@@ -96,6 +101,7 @@ class UpdateWorker:
         )
         start += self._x.size
         self._u = view[start:].reshape(max_updates, max_rows, u_width)
+        self._one_blas_thread = threadpool_limits(limits=1, user_api="blas")  # the child's too
         ours, theirs = multiprocessing.Pipe()
         context = multiprocessing.get_context("fork")
         self._process = context.Process(
@@ -139,6 +145,7 @@ class UpdateWorker:
             self._connection.close()
             self._connection = None
             self._process.join(timeout=5)
+            self._one_blas_thread.restore_original_limits()
 
     def __enter__(self) -> UpdateWorker:
         return self

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from threadpoolctl import threadpool_info
 
 from nicu_arm.learning.evaluation import Evaluator
 from nicu_arm.learning.kinematic_arms import NicuChainArm
@@ -99,3 +100,18 @@ def test_a_worker_idle_past_its_polling_takes_the_next_update() -> None:
             time.sleep(3 * POLL_BEFORE_BLOCKING_S)
             worker.wait()
             np.testing.assert_array_equal(there.net.flat, here.net.flat)
+
+
+def _record_blas_threads(optimizers: list[Adam], x: np.ndarray, u: np.ndarray) -> None:
+    x[0, 0] = max(info["num_threads"] for info in threadpool_info())  # the shared minibatch
+
+
+def test_both_processes_keep_blas_to_one_thread_while_the_worker_runs() -> None:
+    before = [info["num_threads"] for info in threadpool_info()]
+    optimizer = Adam(MLP([2, 3, 1], "tanh", "linear"))
+    with UpdateWorker([optimizer], _record_blas_threads, {}, 1, 4, 2, 1) as worker:
+        assert max(info["num_threads"] for info in threadpool_info()) == 1
+        worker.submit([(np.zeros((4, 2)), np.zeros((4, 1)))])
+        worker.wait()
+        assert worker._x[0, 0, 0] == 1  # the worker's own count
+    assert [info["num_threads"] for info in threadpool_info()] == before
