@@ -113,6 +113,18 @@ def test_a_truncated_weights_file(
     one_line_error(capsys, code, str(truncated), "truncated or corrupt")
 
 
+def test_a_weights_file_with_one_byte_flipped(
+    nicu_weights: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The arrays are stored uncompressed; each one's CRC still finds a changed byte."""
+    data = bytearray(nicu_weights.read_bytes())
+    data[len(data) // 2] ^= 0x10
+    flipped = tmp_path / "weights.npz"
+    flipped.write_bytes(bytes(data))
+    code = main(["reach", "0.15", "-0.15", "0.0", "--weights", str(flipped)])
+    one_line_error(capsys, code, str(flipped), "truncated or corrupt")
+
+
 def test_weights_never_load_through_pickle(tmp_path: Path) -> None:
     path = tmp_path / "pickled.npz"
     np.savez(
