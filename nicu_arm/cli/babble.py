@@ -36,6 +36,7 @@ from nicu_arm.learning.job import (
     new_run_dir,
     write_outputs,
 )
+from nicu_arm.learning.plotter import Plotter, plotter_available
 from nicu_arm.learning.run import CHECKPOINT_FILE, DEFAULT_CHECKPOINT_INTERVAL_S
 from nicu_arm.learning.update_worker import worker_available
 from nicu_arm.paths import runs_dir
@@ -259,6 +260,16 @@ def _outputs_written(out: Path, babbling: BabblingRun) -> bool:
     )
 
 
+@contextmanager
+def _plotter() -> Iterator[Plotter | None]:
+    """A plotter that loads matplotlib while the arm babbles (None where it cannot run)."""
+    if not plotter_available():
+        yield None
+        return
+    with Plotter() as plotter:
+        yield plotter
+
+
 def run(args: argparse.Namespace) -> int:
     robot, port = robot_and_port(args)
     if args.samples is not None and args.samples < 1:
@@ -276,9 +287,10 @@ def run(args: argparse.Namespace) -> int:
     out, continuing = _run_dir(args, robot.name, method_name)
     if out.is_dir():  # a run killed while writing leaves its temporary files behind
         remove_stale_temporaries(out, OUTPUT_FILES)
-    with open_session(
-        robot, port, calibration_file=args.calibration, sensor=args.sensor
-    ) as session:
+    with (
+        _plotter() as plotter,
+        open_session(robot, port, calibration_file=args.calibration, sensor=args.sensor) as session,
+    ):
         arm = LearnedJoints(session.arm)
         truth = session.simulator.world_urdf if session.backend.name == "sim" else None
         evaluator = evaluator_for(robot, arm.joint_ranges, truth_urdf=truth)
@@ -345,7 +357,9 @@ def run(args: argparse.Namespace) -> int:
             except PROJECT_ERRORS as error:  # keep what was learned, then report the failure
                 failure = error
         babbling.save_checkpoint(out)
-        weights = write_outputs(babbling, out, robot, arm.joint_names, calibration, request)
+        weights = write_outputs(
+            babbling, out, robot, arm.joint_names, calibration, request, plotter
+        )
         if args.render is not None:
             save_camera_picture(session, args.render, None)
     if failure is not None:

@@ -25,8 +25,8 @@ import numpy as np
 
 from nicu_arm.atomic import atomic_write_text
 from nicu_arm.kinematics import Kinematics
-from nicu_arm.learning import plots
 from nicu_arm.learning.evaluation import Evaluator, errors_mm
+from nicu_arm.learning.plotter import PlotJob, Plotter, draw_here
 from nicu_arm.learning.run import BabblingRun
 from nicu_arm.learning.test_sets import dense_set, fixed_set
 from nicu_arm.paths import runs_dir
@@ -96,8 +96,26 @@ def write_outputs(
     joint_names: list[str],
     calibration: dict[str, Any],
     request: dict[str, Any],
+    plotter: Plotter | None = None,
 ) -> Path:
-    """Write the model, curve, plots and ``run.json`` into ``directory``; returns the weights."""
+    """Write the model, curve, plots and ``run.json`` (last: a run with it is complete) into
+    ``directory``; returns the weights. The plots are drawn by ``plotter`` while the rest is
+    written, or here without one."""
+    title = f"{robot.name}, {run.method.name}, {run.samples} samples"
+    jobs: list[PlotJob] = [
+        ("plot_learning_curve", (run.curve, directory / "curve.png"), {"title": title}),
+        (
+            "plot_workspace",
+            (run.reached.positions[: run.reached.size], directory / "workspace.png"),
+            {"title": title},
+        ),
+    ]
+    if run.evaluator is not None and "fixed" in run.evaluator.sets:
+        goals = run.evaluator.sets["fixed"]
+        errors = errors_mm(run.method.predict, run.evaluator.forward, goals)
+        jobs.append(("plot_fixed_errors", (goals, errors, directory / "fixed_errors.png"), {}))
+    if plotter is not None:
+        plotter.start(jobs)
     weights = run.save_model(
         directory / WEIGHTS_FILE,
         robot=robot.name,
@@ -106,14 +124,10 @@ def write_outputs(
         sensor=request.get("sensor"),
     )
     run.curve.write_csv(directory / "curve.csv")
-    title = f"{robot.name}, {run.method.name}, {run.samples} samples"
-    plots.plot_learning_curve(run.curve, directory / "curve.png", title=title)
-    reached = run.reached.positions[: run.reached.size]
-    plots.plot_workspace(reached, directory / "workspace.png", title=title)
-    if run.evaluator is not None and "fixed" in run.evaluator.sets:
-        goals = run.evaluator.sets["fixed"]
-        errors = errors_mm(run.method.predict, run.evaluator.forward, goals)
-        plots.plot_fixed_errors(goals, errors, directory / "fixed_errors.png")
+    if plotter is None:
+        draw_here(jobs)
+    else:
+        plotter.finish()
     summary = {
         **request,
         "samples": run.samples,

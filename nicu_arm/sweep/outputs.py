@@ -23,8 +23,6 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import yaml
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 from optuna.distributions import CategoricalDistribution, FloatDistribution, IntDistribution
 from optuna.trial import FrozenTrial, TrialState
 
@@ -153,6 +151,9 @@ def _points(ax: Any, trials: list[FrozenTrial], a: str, b: str | None) -> Any:
 
 def plot_heatmap(study: optuna.Study, path: Path, objective: str) -> Path | None:
     """Draw ``heatmap.png`` (see the module docstring); ``None`` if no trial is complete."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg  # ~0.3 s: only when drawing
+    from matplotlib.figure import Figure
+
     trials = _complete(study)
     if not trials:
         return None

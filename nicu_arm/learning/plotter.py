@@ -1,0 +1,107 @@
+"""Draw a run's plots in a second process that loaded matplotlib while the run went on.
+
+Importing matplotlib takes about 0.3 s. A :class:`Plotter` forks a process as a babble starts;
+it imports :mod:`nicu_arm.learning.plots` (matplotlib) at once, on the other core, and then waits
+for plot jobs. At the end of the run the main process hands it the jobs (``plots`` function names
+and their arguments), writes the weights meanwhile, and waits for the files.
+:func:`draw_here` draws the same jobs in-process, where there is no ``fork``.
+
+The plotter ignores Ctrl-C and SIGTERM (the main process ends it) and exits when the main process
+closes its pipe or dies.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import signal
+import traceback
+from multiprocessing.connection import Connection
+from typing import Any
+
+__all__ = ["PlotJob", "Plotter", "draw_here", "plotter_available"]
+
+PlotJob = tuple[str, tuple[Any, ...], dict[str, Any]]
+"""A plot to draw: the name of a :mod:`nicu_arm.learning.plots` function, its arguments and
+keywords."""
+
+
+def plotter_available() -> bool:
+    """Whether a plotter can run here: the ``fork`` start method."""
+    return "fork" in multiprocessing.get_all_start_methods()
+
+
+def draw_here(jobs: list[PlotJob]) -> None:
+    """Draw ``jobs`` in this process."""
+    from nicu_arm.learning import plots  # matplotlib, only when there is something to draw
+
+    for name, args, kwargs in jobs:
+        getattr(plots, name)(*args, **kwargs)
+
+
+class Plotter:
+    """A forked process that draws :data:`PlotJob` lists; use as a context manager or call
+    :meth:`close`."""
+
+    def __init__(self) -> None:
+        ours, theirs = multiprocessing.Pipe()
+        context = multiprocessing.get_context("fork")
+        self._process = context.Process(
+            target=_serve, args=(theirs, ours), name="nicu-arm plotter", daemon=True
+        )
+        self._process.start()
+        theirs.close()
+        self._connection: Connection | None = ours
+
+    def start(self, jobs: list[PlotJob]) -> None:
+        """Hand ``jobs`` over to be drawn; returns at once (:meth:`finish` waits for them)."""
+        if self._connection is None:
+            raise RuntimeError("the plotter is closed")
+        try:
+            self._connection.send(jobs)
+        except BrokenPipeError:
+            raise RuntimeError(f"the plotter exited (code {self._process.exitcode})") from None
+
+    def finish(self) -> None:
+        """Return when the jobs handed over are drawn and their files written; raise
+        ``RuntimeError`` with the plotter's traceback if a plot failed, or if it is gone."""
+        if self._connection is None:
+            raise RuntimeError("the plotter is closed")
+        try:
+            failure = self._connection.recv()
+        except EOFError:
+            raise RuntimeError(f"the plotter exited (code {self._process.exitcode})") from None
+        if failure is not None:
+            raise RuntimeError(f"drawing the plots failed:\n{failure}")
+
+    def close(self) -> None:
+        """Stop the plotter. Safe to call twice."""
+        if self._connection is not None:
+            self._connection.close()
+            self._connection = None
+            self._process.join(timeout=5)
+
+    def __enter__(self) -> Plotter:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
+
+
+def _serve(connection: Connection, parents_end: Connection) -> None:
+    """The plotter's loop: import matplotlib, then draw each job list it is sent."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    parents_end.close()  # so that the main process closing or dying ends the loop
+    from nicu_arm.learning import plots  # noqa: F401 (the import is the point: done before asked)
+
+    while True:
+        try:
+            jobs = connection.recv()
+        except EOFError:
+            return
+        try:
+            draw_here(jobs)
+        except Exception:  # reported to the main process, which raises it
+            connection.send(traceback.format_exc())
+        else:
+            connection.send(None)
