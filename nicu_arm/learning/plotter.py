@@ -1,9 +1,12 @@
 """Draw a run's plots in a second process that loaded matplotlib while the run went on.
 
-Importing matplotlib takes about 0.3 s. A :class:`Plotter` forks a process as a babble starts;
-it imports :mod:`nicu_arm.learning.plots` (matplotlib) at once, on the other core, and then waits
-for plot jobs. At the end of the run the main process hands it the jobs (``plots`` function names
-and their arguments), writes the weights meanwhile, and waits for the files.
+Importing matplotlib takes about 0.3 s and a first figure sets up fonts and text for another
+0.1 s. A :class:`Plotter` forks a process as a babble starts; it imports
+:mod:`nicu_arm.learning.plots` (matplotlib) and draws a throw-away figure at once, on the other
+core, and then waits for plot jobs. At the end of the run the main process hands it the jobs
+(``plots`` function names and their arguments), writes the weights meanwhile, and waits for the
+files. The plotter draws one job itself and each other one in a forked copy of itself, so a
+10,000-sample run's three plots take about the time of the slowest.
 :func:`draw_here` draws the same jobs in-process, where there is no ``fork``.
 
 The plotter ignores Ctrl-C and SIGTERM (the main process ends it) and exits when the main process
@@ -12,7 +15,9 @@ closes its pipe or dies.
 
 from __future__ import annotations
 
+import io
 import multiprocessing
+import os
 import signal
 import traceback
 from multiprocessing.connection import Connection
@@ -88,20 +93,63 @@ class Plotter:
 
 
 def _serve(connection: Connection, parents_end: Connection) -> None:
-    """The plotter's loop: import matplotlib, then draw each job list it is sent."""
+    """The plotter's loop: import matplotlib and warm it up, then draw each job list it is
+    sent, one job per process."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
     parents_end.close()  # so that the main process closing or dying ends the loop
-    from nicu_arm.learning import plots  # noqa: F401 (the import is the point: done before asked)
-
+    _warm_up()
     while True:
         try:
             jobs = connection.recv()
         except EOFError:
             return
-        try:
-            draw_here(jobs)
-        except Exception:  # reported to the main process, which raises it
-            connection.send(traceback.format_exc())
-        else:
-            connection.send(None)
+        connection.send(_draw_in_parallel(jobs))
+
+
+def _warm_up() -> None:
+    """Draw a throw-away figure: fonts, the log axis' tick labels (mathtext) and the PNG
+    writer are set up before the first real plot needs them."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(2, 2))
+    FigureCanvasAgg(figure)
+    axes = figure.subplots()
+    axes.plot([1, 10, 100], [1, 10, 100], marker=".")
+    axes.set_yscale("log")
+    axes.set_title("warm-up")
+    figure.tight_layout()
+    figure.savefig(io.BytesIO(), format="png")
+
+
+def _draw_in_parallel(jobs: list[PlotJob]) -> str | None:
+    """Draw the first job here and each other one in a forked copy of this process, which has
+    matplotlib loaded; the first failure's traceback, or None."""
+    children = []
+    for job in jobs[1:]:
+        read_end, write_end = os.pipe()
+        pid = os.fork()
+        if pid == 0:  # the copy: draw, report, and leave without running any cleanup
+            os.close(read_end)
+            code = 0
+            try:
+                draw_here([job])
+            except BaseException:
+                os.write(write_end, traceback.format_exc().encode())
+                code = 1
+            os._exit(code)
+        os.close(write_end)
+        children.append((pid, read_end))
+    failures = []
+    try:
+        draw_here(jobs[:1])
+    except Exception:
+        failures.append(traceback.format_exc())
+    for pid, read_end in children:
+        with os.fdopen(read_end, "rb") as report:
+            text = report.read().decode(errors="replace")
+        _, status = os.waitpid(pid, 0)
+        if text or status:
+            failures.append(text or f"a drawing process ended with status {status}")
+    return failures[0] if failures else None

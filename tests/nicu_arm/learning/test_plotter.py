@@ -39,9 +39,14 @@ def test_the_plotter_draws_what_drawing_here_draws(tmp_path: Path) -> None:
         assert (there / name).read_bytes() == (here / name).read_bytes()
 
 
-def test_a_plot_that_fails_there_raises_here(tmp_path: Path) -> None:
+@pytest.mark.parametrize("failing", [0, 1])
+def test_a_plot_that_fails_there_raises_here(tmp_path: Path, failing: int) -> None:
+    """Whether the plotter draws it itself (the first job) or a copy of it does."""
+    jobs = _jobs(tmp_path / "first")
+    jobs[failing] = ("plot_workspace", ("not positions", tmp_path / "w.png"), {})
+    (tmp_path / "first").mkdir()
     with Plotter() as plotter:
-        plotter.start([("plot_workspace", ("not positions", tmp_path / "w.png"), {})])
+        plotter.start(jobs)
         with pytest.raises(RuntimeError, match=r"(?s)drawing the plots failed:.*ValueError"):
             plotter.finish()
         plotter.start(_jobs(tmp_path))  # it goes on serving
