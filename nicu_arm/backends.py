@@ -61,10 +61,12 @@ _log = logging.getLogger(__name__)
 BackendName = Literal["sim", "serial"]
 SIM_POLL_INTERVAL_S = 0.035
 """Seconds of simulated time between the polls of a move still under way on the simulator. A
-poll of the simulated bus costs about the CPU time of stepping 35 ms of simulated motion (0.19
-ms for NICU's six servos against 22 us per 4 ms physics step, by wall-clock timers), so polling
-every 35 ms, not every 5 ms as on a real bus, spends the least time per move: a late poll wastes
-little stepping, an early one a whole poll."""
+poll of the simulated bus costs the CPU time of stepping tens of milliseconds of simulated motion,
+so polling every 35 ms, not every 5 ms as on a real bus, spends the least time per move: a late
+poll wastes little stepping, an early one a whole poll. (35 ms was chosen when a poll cost 0.19 ms
+against 22 us per 4 ms physics step; with the folded world a step costs about 15 us in a run and
+a poll 0.18 ms, and over the measured settle times 45 ms would save about 2 % of a move's time.
+It stays: another interval changes every simulated run's readings.)"""
 
 SensorName = Literal["world", "kinematic", "camera"]
 SENSORS: tuple[SensorName, ...] = ("world", "kinematic", "camera")
