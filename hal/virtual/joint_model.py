@@ -14,14 +14,12 @@ joint angles, directions and mounting offsets stay inside the world.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import NamedTuple, Protocol
 
 __all__ = ["DriveCommand", "JointModel", "ShaftState", "World"]
 
 
-@dataclass(frozen=True)
-class DriveCommand:
+class DriveCommand(NamedTuple):
     """What the firmware asks of the motor.
 
     ``goal_angle`` in shaft radians; ``max_speed`` in rad/s (Moving Speed, with 0 already replaced

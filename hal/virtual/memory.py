@@ -150,22 +150,25 @@ class MemoryImage:
             low, high = register.valid_range or (1, 0)
             if not low <= values[register.name] <= high:
                 return WriteCheck.OUT_OF_RANGE
-        if self._eeprom_locked(values) and any(r.area == "eeprom" for r in registers):
+        if any(r.area == "eeprom" for r in registers) and self._eeprom_locked(values):
             return WriteCheck.LOCKED
         if self._lock_at is not None and values.get("lock") == 0 and self.get("lock") == 1:
             return WriteCheck.LOCKED
         if "goal_position" in values:  # inside the goal limits where they apply
             roles = self._roles
-            low = values.get(roles.goal_low, self.get(roles.goal_low))
-            high = values.get(roles.goal_high, self.get(roles.goal_high))
+            low = self._written_or_present(values, roles.goal_low)
+            high = self._written_or_present(values, roles.goal_high)
             if roles.has_operating_mode:
-                mode = values.get("operating_mode", self.get("operating_mode"))
-                limited = mode == POSITION_MODE
+                limited = self._written_or_present(values, "operating_mode") == POSITION_MODE
             else:
                 limited = (low, high) not in _FREE_RUNNING
             if limited and not low <= values["goal_position"] <= high:
                 return WriteCheck.ANGLE_LIMIT
         return WriteCheck.OK
+
+    def _written_or_present(self, values: dict[str, int], name: str) -> int:
+        """Register ``name``'s value in the write ``values``, else its present value."""
+        return values[name] if name in values else self.get(name)
 
     def _eeprom_locked(self, values: dict[str, int]) -> bool:
         if self._roles.eeprom_locked_by_torque:

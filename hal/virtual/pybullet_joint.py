@@ -269,11 +269,15 @@ class PyBulletJoint:
     def _pushing_against_stop(self, q: float) -> bool:
         """Whether the joint (URDF angle ``q``, rad) sits at a URDF limit, its mechanical stop,
         with the goal beyond it."""
-        goal = self._link_goal()
         info = self._info
-        at_lower = q <= info.lower + self._tick and goal < info.lower - self._tick
-        at_upper = q >= info.upper - self._tick and goal > info.upper + self._tick
-        return at_lower or at_upper
+        at_lower = q <= info.lower + self._tick
+        at_upper = q >= info.upper - self._tick
+        if not (at_lower or at_upper):  # away from both stops (nearly always): no goal needed
+            return False
+        goal = self._link_goal()
+        return (at_lower and goal < info.lower - self._tick) or (
+            at_upper and goal > info.upper + self._tick
+        )
 
     def _apply(self) -> None:
         """Send the drive command to PyBullet's motor (also after a teleport)."""
