@@ -3,19 +3,23 @@ code as it was."""
 
 from __future__ import annotations
 
+import importlib
 import re
 from pathlib import Path
 
 import pytest
 
 from nicu_arm.arm import Arm
-from tools import profile_babble
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_a_short_babble_reports_where_its_time_went(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
     monkeypatch.setenv("NICU_ARM_HOME", str(tmp_path))
+    monkeypatch.syspath_prepend(str(ROOT))  # tools/ runs from the repository root
+    profile_babble = importlib.import_module("tools.profile_babble")
     move = Arm.move
     assert profile_babble.run(["--samples", "30", "--out", str(tmp_path / "run")]) == 0
     report = capsys.readouterr().out
