@@ -21,7 +21,14 @@ import numpy as np
 from hal.errors import ConfigError
 from nicu_arm.robot_config import RobotConfig
 
-__all__ = ["MOVABLE_JOINT_TYPES", "Kinematics", "axis_rotations", "rpy_matrix", "rpy_of_matrix"]
+__all__ = [
+    "MOVABLE_JOINT_TYPES",
+    "Kinematics",
+    "axis_rotations",
+    "origin_transform",
+    "rpy_matrix",
+    "rpy_of_matrix",
+]
 
 MOVABLE_JOINT_TYPES = ("revolute", "continuous", "prismatic")
 """URDF joint types that move (the others are ``fixed``)."""
@@ -76,6 +83,19 @@ def _floats(text: str | None, default: str, path: str, where: str) -> np.ndarray
     return values
 
 
+def origin_transform(element: ET.Element, path: str, where: str) -> np.ndarray:
+    """The (4, 4) transform of a URDF element's ``<origin>`` (``xyz`` metres, ``rpy`` radians;
+    the identity without one): the element's frame in its link's (a joint's: in its parent
+    link's). :class:`ConfigError` naming ``where`` in ``path`` for anything but 3 numbers."""
+    origin = element.find("origin")
+    xyz = _floats(None if origin is None else origin.get("xyz"), "0 0 0", path, f"{where}.xyz")
+    rpy = _floats(None if origin is None else origin.get("rpy"), "0 0 0", path, f"{where}.rpy")
+    transform = np.eye(4)
+    transform[:3, :3] = rpy_matrix(*rpy)
+    transform[:3, 3] = xyz
+    return transform
+
+
 def _parse_joints(path: Path) -> dict[str, tuple[str, _Joint]]:
     """URDF joints by child link name: (parent link, joint)."""
     text = str(path)
@@ -93,12 +113,7 @@ def _parse_joints(path: Path) -> dict[str, tuple[str, _Joint]]:
         parent, child = element.find("parent"), element.find("child")
         if parent is None or child is None:
             raise ConfigError(text, where, "missing <parent> or <child>")
-        origin = element.find("origin")
-        xyz = _floats(None if origin is None else origin.get("xyz"), "0 0 0", text, f"{where}.xyz")
-        rpy = _floats(None if origin is None else origin.get("rpy"), "0 0 0", text, f"{where}.rpy")
-        transform = np.eye(4)
-        transform[:3, :3] = rpy_matrix(*rpy)
-        transform[:3, 3] = xyz
+        transform = origin_transform(element, text, where)
         axis_element = element.find("axis")
         axis_text = None if axis_element is None else axis_element.get("xyz")
         axis = _floats(axis_text, "1 0 0", text, f"{where}.axis")

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from nicu_arm.kinematics import MOVABLE_JOINT_TYPES, rpy_matrix, rpy_of_matrix
+from nicu_arm.kinematics import MOVABLE_JOINT_TYPES, origin_transform, rpy_of_matrix
 from nicu_arm.reality_gap import RealityGap, perturb_chain
 from nicu_arm.robot_config import RobotConfig
 
@@ -44,7 +44,7 @@ def write_world_urdf(robot: RobotConfig, gap: RealityGap | None, directory: Path
     for joint in root.iter("joint"):
         if joint.get("type") in MOVABLE_JOINT_TYPES and joint.get("name") not in driven:
             joint.set("type", "fixed")
-    _fold_static_links(root, robot.base_link, _named_links(robot))
+    _fold_static_links(root, robot.base_link, _named_links(robot), str(source))
     if gap is not None:
         perturb_chain(root, robot.base_link, robot.hand_link, gap, str(source))
     for mesh in root.iter("mesh"):
@@ -66,9 +66,10 @@ def _named_links(robot: RobotConfig) -> set[str]:
     return named
 
 
-def _fold_static_links(root: ET.Element, base_link: str, named: set[str]) -> None:
+def _fold_static_links(root: ET.Element, base_link: str, named: set[str], source: str) -> None:
     """Fold into ``base_link`` every link welded to it with no movable joint and no link of
-    ``named`` (or their parents) in its subtree (see the module docstring); in place."""
+    ``named`` (or their parents) in its subtree (see the module docstring); in place. ``source``
+    names the URDF in errors."""
     links = {link.get("name", ""): link for link in root.findall("link")}
     joint_to: dict[str, ET.Element] = {}  # child link -> the joint it hangs from
     children: dict[str, list[str]] = {name: [] for name in links}
@@ -86,11 +87,13 @@ def _fold_static_links(root: ET.Element, base_link: str, named: set[str]) -> Non
 
     def fold(name: str, base_from_parent: np.ndarray) -> None:
         joint = joint_to[name]
-        base_from_link = base_from_parent @ _origin(joint)
+        where = f"joint[{joint.get('name', '')}]"
+        base_from_link = base_from_parent @ origin_transform(joint, source, where)
         link = links[name]
         for element in link:
             if element.tag in ("visual", "collision"):
-                _set_origin(element, base_from_link @ _origin(element))
+                shape = origin_transform(element, source, f"link[{name}].{element.tag}")
+                _set_origin(element, base_from_link @ shape)
                 links[base_link].append(element)
         root.remove(link)
         root.remove(joint)
@@ -105,16 +108,6 @@ def _fold_static_links(root: ET.Element, base_link: str, named: set[str]) -> Non
 def _parent(joint: ET.Element) -> str:
     parent = joint.find("parent")
     return "" if parent is None else parent.get("link", "")
-
-
-def _origin(element: ET.Element) -> np.ndarray:
-    """The (4, 4) transform of an element's ``<origin>`` (identity without one)."""
-    origin = element.find("origin")
-    transform = np.eye(4)
-    if origin is not None:
-        transform[:3, :3] = rpy_matrix(*(float(v) for v in origin.get("rpy", "0 0 0").split()))
-        transform[:3, 3] = [float(v) for v in origin.get("xyz", "0 0 0").split()]
-    return transform
 
 
 def _set_origin(element: ET.Element, transform: np.ndarray) -> None:
