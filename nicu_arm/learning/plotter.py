@@ -9,19 +9,19 @@ files. The plotter draws one job itself and each other one in a forked copy of i
 10,000-sample run's three plots take about the time of the slowest.
 :func:`draw_here` draws the same jobs in-process, where there is no ``fork``.
 
-The plotter ignores Ctrl-C and SIGTERM (the main process ends it) and exits when the main process
-closes its pipe or dies.
+The plotter is a helper process (:mod:`nicu_arm.learning.helper_process`: forked, deaf to Ctrl-C,
+gone with its pipe).
 """
 
 from __future__ import annotations
 
 import io
-import multiprocessing
 import os
-import signal
 import traceback
 from multiprocessing.connection import Connection
 from typing import Any
+
+from nicu_arm.learning.helper_process import fork_available, start_helper
 
 __all__ = ["PlotJob", "Plotter", "draw_here", "plotter_available"]
 
@@ -32,7 +32,7 @@ keywords."""
 
 def plotter_available() -> bool:
     """Whether a plotter can run here: the ``fork`` start method."""
-    return "fork" in multiprocessing.get_all_start_methods()
+    return fork_available()
 
 
 def draw_here(jobs: list[PlotJob]) -> None:
@@ -48,13 +48,7 @@ class Plotter:
     :meth:`close`."""
 
     def __init__(self) -> None:
-        ours, theirs = multiprocessing.Pipe()
-        context = multiprocessing.get_context("fork")
-        self._process = context.Process(
-            target=_serve, args=(theirs, ours), name="nicu-arm plotter", daemon=True
-        )
-        self._process.start()
-        theirs.close()
+        self._process, ours = start_helper(_serve, (), "nicu-arm plotter")
         self._connection: Connection | None = ours
 
     def start(self, jobs: list[PlotJob]) -> None:
@@ -92,12 +86,9 @@ class Plotter:
         self.close()
 
 
-def _serve(connection: Connection, parents_end: Connection) -> None:
+def _serve(connection: Connection) -> None:
     """The plotter's loop: import matplotlib and warm it up, then draw each job list it is
     sent, one job per process."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
-    parents_end.close()  # so that the main process closing or dying ends the loop
     _warm_up()
     while True:
         try:

@@ -17,17 +17,15 @@ Both processes keep BLAS to one thread while the worker runs (``threadpoolctl``)
 matrices are small, and BLAS threads that wait spinning for their next call took the core the
 other process needed (a 10,000-sample babble ran about 0.7 s longer with OpenBLAS' default two).
 
-The worker ignores Ctrl-C and SIGTERM (the main process saves and closes it) and exits when the
-main process closes its pipe or dies. It needs the ``fork`` start method (Linux, macOS);
-:func:`worker_available` says whether it can run here.
+The worker is a helper process (:mod:`nicu_arm.learning.helper_process`: forked, deaf to Ctrl-C,
+gone with its pipe); :func:`worker_available` says whether it can run here (``fork`` and two
+CPUs).
 """
 
 from __future__ import annotations
 
 import mmap
-import multiprocessing
 import os
-import signal
 import struct
 import time
 import traceback
@@ -38,6 +36,7 @@ from typing import Any
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from nicu_arm.learning.helper_process import fork_available, start_helper
 from nicu_arm.learning.mlp import Adam
 
 __all__ = ["POLL_BEFORE_BLOCKING_S", "StepFunction", "UpdateWorker", "worker_available"]
@@ -63,7 +62,7 @@ def _receive_soon(connection: Connection) -> bytes:
 
 def worker_available() -> bool:
     """Whether a worker can run here: the ``fork`` start method and at least two CPUs."""
-    return "fork" in multiprocessing.get_all_start_methods() and (os.cpu_count() or 1) >= 2
+    return fork_available() and (os.cpu_count() or 1) >= 2
 
 
 class UpdateWorker:
@@ -102,16 +101,9 @@ class UpdateWorker:
         start += self._x.size
         self._u = view[start:].reshape(max_updates, max_rows, u_width)
         self._one_blas_thread = threadpool_limits(limits=1, user_api="blas")  # the child's too
-        ours, theirs = multiprocessing.Pipe()
-        context = multiprocessing.get_context("fork")
-        self._process = context.Process(
-            target=_serve,
-            args=(theirs, ours, list(optimizers), step, options, self._x, self._u),
-            name="nicu-arm update worker",
-            daemon=True,
+        self._process, ours = start_helper(
+            _serve, (list(optimizers), step, options, self._x, self._u), "nicu-arm update worker"
         )
-        self._process.start()
-        theirs.close()
         self._connection: Connection | None = ours
         self._pending = False
 
@@ -171,7 +163,6 @@ class UpdateWorker:
 
 def _serve(
     connection: Connection,
-    parents_end: Connection,
     optimizers: list[Adam],
     step: StepFunction,
     options: dict[str, Any],
@@ -179,9 +170,6 @@ def _serve(
     u: np.ndarray,
 ) -> None:
     """The worker's loop: step the minibatches each message names, answer when done."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
-    parents_end.close()  # so that the main process closing or dying ends the loop
     while True:
         try:
             message = _receive_soon(connection)
