@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
+from typing import TypeVar
 
 import numpy as np
 import yaml
@@ -99,25 +100,33 @@ def _save(path: Path, title: str, document: CameraIntrinsicsFile | CameraPlaceme
 
 def load_intrinsics(path: Path) -> CameraIntrinsicsFile:
     """The intrinsics in ``path``; a :class:`CameraError` saying what to run if it is missing."""
-    if not path.is_file():
-        raise CameraError(
-            f"no camera intrinsics at {path}",
-            hint="run `nicu-arm calibrate-camera --intrinsics` with a ChArUco board in view",
-        )
-    try:
-        return load_document(CameraIntrinsicsFile, path)
-    except ConfigError as error:
-        raise CameraError(f"{path}: {error}") from None
+    return _load(
+        CameraIntrinsicsFile,
+        path,
+        "camera intrinsics",
+        "run `nicu-arm calibrate-camera --intrinsics` with a ChArUco board in view",
+    )
 
 
 def load_placement(path: Path) -> CameraPlacement:
     """The camera placement in ``path``; a :class:`CameraError` saying what to run if missing."""
+    return _load(
+        CameraPlacement,
+        path,
+        "camera placement",
+        "run `nicu-arm calibrate-camera --robot R --port DEV --camera CAM` first",
+    )
+
+
+_Document = TypeVar("_Document")
+
+
+def _load(kind: type[_Document], path: Path, what: str, missing_hint: str) -> _Document:
+    """The ``kind`` document in ``path``; :class:`CameraError` if it is missing (with the hint)
+    or does not read."""
     if not path.is_file():
-        raise CameraError(
-            f"no camera placement at {path}",
-            hint="run `nicu-arm calibrate-camera --robot R --port DEV --camera CAM` first",
-        )
+        raise CameraError(f"no {what} at {path}", hint=missing_hint)
     try:
-        return load_document(CameraPlacement, path)
+        return load_document(kind, path)
     except ConfigError as error:
         raise CameraError(f"{path}: {error}") from None
