@@ -40,7 +40,12 @@ eeprom:
 # Limits the safety layer enforces on every move.
 safety:
   max_step_deg: 30           # largest change of one joint per command
-  moving_speed: 0            # Moving Speed register for moves (0 = no-load speed); serial backend uses `serial_moving_speed`
+  # Moving Speed register for moves (0 = no-load speed); serial backend uses `serial_moving_speed`.
+  # 100 units (11.4 rpm, 1.2 rad/s) as on the real arm, not 0: from the no-load speed (6.6 rad/s)
+  # the simulated position loop overshoots a babbling step (up to 2.9 degrees per joint) and rings
+  # against the torque limit, so a step settled in 75 ms on average (10 % took over 135 ms); from
+  # 1.2 rad/s in 55 ms (10 % over 68 ms), the same hand positions a third sooner.
+  moving_speed: 100
   serial_moving_speed: 100   # ~11 rpm on the real arm
   torque_limit: 800          # Torque Limit register (0-1023)
   max_load_percent: 95

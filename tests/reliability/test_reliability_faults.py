@@ -61,10 +61,11 @@ def nicu_calibration(robot: RobotConfig, tmp_path_factory: pytest.TempPathFactor
 
 
 def kinematic_arm(
-    robot: RobotConfig, cal: Calibration, faults: str = ""
+    robot: RobotConfig, cal: Calibration, faults: str = "", moving_speed: int = 0
 ) -> tuple[Arm, VirtualBus, FaultInjector]:
-    """The NICU's servos on kinematic joints, an Arm on them, the faults of ``faults`` installed
-    (times relative to now)."""
+    """The NICU's servos on kinematic joints, an Arm on them moving at ``moving_speed`` (default
+    the no-load speed: 20 degree moves in a few polls), the faults of ``faults`` installed (times
+    relative to now)."""
     virtual = build_kinematic_bus(robot)
     port = open_virtual_port(virtual, robot.bus.baudrate)
     bus = Bus(port, robot.bus.baudrate, protocol=robot.bus.protocol)
@@ -76,6 +77,7 @@ def kinematic_arm(
         KinematicHandSensor(robot),
         wait=virtual.wait,
         clock=lambda: virtual.now,
+        moving_speed=moving_speed,
     )
     arm.connect()
     injector = FaultInjector(parse_fault_spec(faults))
@@ -136,7 +138,8 @@ def test_a_corrupt_reply_in_a_bulk_read_is_recovered_by_the_retry(
 def test_an_unplugged_servo_holds_the_arm_then_comes_back_re_enabled(
     robot: RobotConfig, nicu_calibration: Calibration
 ) -> None:
-    arm, virtual, injector = kinematic_arm(robot, nicu_calibration)
+    speed = robot.safety.serial_moving_speed  # not 0, the power-on value
+    arm, virtual, injector = kinematic_arm(robot, nicu_calibration, moving_speed=speed)
     first = arm.move(home(robot))
     now = virtual.now
     virtual.call_at(now + 0.001, virtual.servo(13).power_off)
@@ -151,7 +154,7 @@ def test_an_unplugged_servo_holds_the_arm_then_comes_back_re_enabled(
     result = arm.move(target)
     assert arm.power_losses == 1
     assert torque_enables(virtual) == [1] * len(robot.joints)
-    assert virtual.servo(13).register_value(speed_cap) == robot.safety.moving_speed
+    assert virtual.servo(13).register_value(speed_cap) == speed
     assert np.all(np.abs(result.joints - target) < 3 * TICK)
     del first, injector
 

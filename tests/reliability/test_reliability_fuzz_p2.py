@@ -37,12 +37,17 @@ def make_bus() -> VirtualBus:
     return VirtualBus([VirtualServo(MODEL, servo_id=i, baudrate=BAUD) for i in (1, 2)])
 
 
-def replies(bus: VirtualBus, data: bytes) -> list[tuple[int, int, bytes, bool]]:
-    """Write ``data``, let 50 ms pass; the status packets as (id, error, data, CRC ok)."""
+def answer(bus: VirtualBus, data: bytes) -> bytes:
+    """Write ``data``, let 50 ms pass; the bytes the servos sent."""
     bus.write(data, BAUD)
     bus.wait(0.05)
+    return bus.read(1_000_000)
+
+
+def replies(bus: VirtualBus, data: bytes) -> list[tuple[int, int, bytes, bool]]:
+    """:func:`answer`'s status packets as (id, error, data, CRC ok)."""
     found = []
-    for parsed in protocol2.InstructionParser().feed(bus.read(1_000_000)):
+    for parsed in protocol2.InstructionParser().feed(answer(bus, data)):
         packet = parsed.packet
         assert packet.instruction == protocol2.STATUS
         found.append((packet.servo_id, packet.params[0], packet.params[1:], parsed.checksum_ok))
@@ -76,7 +81,8 @@ def test_random_byte_streams_never_raise_and_every_reply_is_well_formed(
             assert crc_ok  # the servos only ever send well-formed status packets
             assert servo_id < 0xFE
             assert error & 0x7F <= protocol2.ACCESS_ERROR
-    replies(make_bus(), b"".join(chunks))  # the whole stream at once: nothing raises
+    answer(make_bus(), b"".join(chunks))  # the whole stream at once: nothing raises (replies
+    # that collided may parse as anything)
 
 
 @fuzz
