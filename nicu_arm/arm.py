@@ -48,6 +48,7 @@ from nicu_arm.sensing import HandSensor
 
 __all__ = [
     "POLL_INTERVAL_S",
+    "SETTLE_QUANTILE",
     "Arm",
     "MoveResult",
 ]
@@ -72,11 +73,12 @@ def _state_registers(servo: DynamixelServo) -> tuple[str, ...]:
 
 POLL_INTERVAL_S = 0.005
 """Default seconds between the polls of a move still under way (a real bus)."""
-_SETTLE_QUANTILE = 0.7
-"""Fraction of moves whose first poll after the initial wait should already find them stopped.
-Waiting for nearly all of them (0.9) would make most moves wait for the slowest few: on the
-simulated NICU's babbling moves (median settle 64 ms, 90 % by 128 ms) 0.7 costs less time per
-move whether a poll costs 1.5 ms (a real bus) or as much as 35 ms of simulated motion."""
+SETTLE_QUANTILE = 0.7
+"""Default fraction of moves whose first poll after the initial wait should already find them
+stopped (a real bus). There a poll costs only bus time (about 1.5 ms) while the arm moves on, and
+waiting past the stop costs the whole wait, so the first poll comes early and later ones follow
+every :data:`POLL_INTERVAL_S`; the simulator, where a poll costs as much CPU time as stepping
+tens of milliseconds of motion, waits for more moves (``nicu_arm.backends``)."""
 _SETTLE_STEP_S = 0.002
 """Step (s) of the settle-margin tracker (see :meth:`Arm._initial_wait`)."""
 _MAX_FIRST_WAIT_FRACTION = 0.25
@@ -104,10 +106,11 @@ class Arm:
     clock on the simulator. ``moving_speed`` is the Moving Speed register used for moves.
 
     Settling: after a waypoint's goals are sent, the arm first waits the time the longest joint
-    travel takes at the Moving Speed cap plus a margin it learns from the moves so far (70 % of
-    moves are then found stopped at the first poll; capped at a quarter of the watchdog's load trip
-    time, so the watchdog still sees readings early in a move), then polls every
-    ``poll_interval`` seconds until no servo reports Moving.
+    travel takes at the Moving Speed cap plus a margin it learns from the moves so far (a
+    fraction ``settle_quantile`` of moves, 70 % by default, are then found stopped at the first
+    poll; capped at a quarter of the watchdog's load trip time, so the watchdog still sees
+    readings early in a move), then polls every ``poll_interval`` seconds until no servo reports
+    Moving.
 
     The arm speaks of the speed cap and the torque cap; each servo's
     :class:`~hal.register_roles.RegisterRoles` says which registers they are (Moving Speed and
@@ -127,7 +130,10 @@ class Arm:
         clock: Callable[[], float] = time.monotonic,
         moving_speed: int | None = None,
         poll_interval: float = POLL_INTERVAL_S,
+        settle_quantile: float = SETTLE_QUANTILE,
     ) -> None:
+        if not 0.0 < settle_quantile < 1.0:
+            raise ValueError(f"settle_quantile must be between 0 and 1, not {settle_quantile}")
         calibration.check_fits(robot)
         self.robot = robot
         self.bus = bus
@@ -138,6 +144,7 @@ class Arm:
         self._clock = clock
         self._settled: tuple[float, np.ndarray] | None = None  # (clock s, joints) after a move
         self._poll_interval = poll_interval
+        self._settle_quantile = settle_quantile
         self._moving_speed = robot.safety.moving_speed if moving_speed is None else moving_speed
         self.joint_names = [j.name for j in robot.joints]
         self.learned_columns = [i for i, joint in enumerate(robot.joints) if joint.learn]
@@ -320,12 +327,12 @@ class Arm:
         return min(travel + self._settle_margin, cap)
 
     def _learn_margin(self, first_poll_stopped: bool) -> None:
-        """Track the margin at which a fraction :data:`_SETTLE_QUANTILE` of moves is stopped at
-        the first poll (a stochastic quantile estimate: down a little on success, up on a miss)."""
+        """Track the margin at which a fraction ``settle_quantile`` of moves is stopped at the
+        first poll (a stochastic quantile estimate: down a little on success, up on a miss)."""
         if first_poll_stopped:
-            self._settle_margin -= _SETTLE_STEP_S * (1 - _SETTLE_QUANTILE)
+            self._settle_margin -= _SETTLE_STEP_S * (1 - self._settle_quantile)
         else:
-            self._settle_margin += _SETTLE_STEP_S * _SETTLE_QUANTILE
+            self._settle_margin += _SETTLE_STEP_S * self._settle_quantile
         cap = _MAX_FIRST_WAIT_FRACTION * self.robot.safety.load_trip_time
         self._settle_margin = min(max(self._settle_margin, 0.0), cap)
 

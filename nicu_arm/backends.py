@@ -12,6 +12,7 @@ hand sensor        the simulator's truth (world), or  URDF forward kinematics (k
                    on request (camera)                ``calibrate-camera`` (camera)
 moving speed       ``safety.moving_speed``            ``safety.serial_moving_speed``
 poll interval      :data:`SIM_POLL_INTERVAL_S`        :data:`~nicu_arm.arm.POLL_INTERVAL_S`
+first poll         :data:`SIM_SETTLE_QUANTILE`        :data:`~nicu_arm.arm.SETTLE_QUANTILE`
 calibration        made unattended if missing; the    must exist (``nicu-arm calibrate``)
                    fresh servos get firmware limits
 ================== ================================== =====================================
@@ -28,7 +29,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Literal
 
 from hal.bus import Bus
-from nicu_arm.arm import POLL_INTERVAL_S, Arm
+from nicu_arm.arm import POLL_INTERVAL_S, SETTLE_QUANTILE, Arm
 from nicu_arm.calibrate import calibrate, write_firmware_limits
 from nicu_arm.calibration import Calibration, load_calibration
 from nicu_arm.collision import CollisionChecker
@@ -45,6 +46,7 @@ if TYPE_CHECKING:
 __all__ = [
     "SENSORS",
     "SIM_POLL_INTERVAL_S",
+    "SIM_SETTLE_QUANTILE",
     "Backend",
     "BackendName",
     "SensorName",
@@ -59,14 +61,18 @@ __all__ = [
 _log = logging.getLogger(__name__)
 
 BackendName = Literal["sim", "serial"]
-SIM_POLL_INTERVAL_S = 0.035
-"""Seconds of simulated time between the polls of a move still under way on the simulator. A
-poll of the simulated bus costs the CPU time of stepping tens of milliseconds of simulated motion,
-so polling every 35 ms, not every 5 ms as on a real bus, spends the least time per move: a late
-poll wastes little stepping, an early one a whole poll. (35 ms was chosen when a poll cost 0.19 ms
-against 22 us per 4 ms physics step; with the folded world a step costs about 15 us in a run and
-a poll 0.18 ms, and over the measured settle times 45 ms would save about 2 % of a move's time.
-It stays: another interval changes every simulated run's readings.)"""
+SIM_POLL_INTERVAL_S = 0.02
+"""Seconds of simulated time between the polls of a move still under way on the simulator, and
+:data:`SIM_SETTLE_QUANTILE` the share of moves the first poll should find stopped. A poll of the
+simulated bus costs as much CPU time as stepping about 60 ms of simulated motion (0.3 ms against
+5 us per simulated ms, in a babble on two cores), so the simulator waits longer before its first
+poll than a real bus and polls less often: a late poll wastes a little stepping, an early one a
+whole poll. Measured over 10,000-sample babbles of the simulated NICU (1.2 rad/s moves, 55 ms
+mean settle): 20 ms and 85 % took 1.29 polls and 68 ms of motion per sample, the 35 ms and 70 %
+of a real-bus-like schedule 1.48 polls and 71 ms; 15 ms or 90 % cost the same as 20 ms and 85 %
+within a percent."""
+SIM_SETTLE_QUANTILE = 0.85
+"""See :data:`SIM_POLL_INTERVAL_S`."""
 
 SensorName = Literal["world", "kinematic", "camera"]
 SENSORS: tuple[SensorName, ...] = ("world", "kinematic", "camera")
@@ -93,6 +99,7 @@ class Backend:
         clock: Callable[[], float],
         moving_speed: int,
         poll_interval: float,
+        settle_quantile: float,
     ) -> None:
         self.robot = robot
         self.wait = wait
@@ -101,6 +108,9 @@ class Backend:
         """Moving Speed register for moves (register units)."""
         self.poll_interval = poll_interval
         """Seconds between the polls of a move still under way."""
+        self.settle_quantile = settle_quantile
+        """Share of moves the first poll of a move should find stopped (see
+        :class:`~nicu_arm.arm.Arm`)."""
 
     default_sensor: SensorName
 
@@ -130,7 +140,12 @@ class SerialBackend(Backend):
 
     def __init__(self, robot: RobotConfig) -> None:
         super().__init__(
-            robot, time.sleep, time.monotonic, robot.safety.serial_moving_speed, POLL_INTERVAL_S
+            robot,
+            time.sleep,
+            time.monotonic,
+            robot.safety.serial_moving_speed,
+            POLL_INTERVAL_S,
+            SETTLE_QUANTILE,
         )
 
     def calibration(self, bus: Bus, file: Path | None) -> tuple[Calibration, Path]:
@@ -159,7 +174,12 @@ class SimBackend(Backend):
     def __init__(self, robot: RobotConfig, hardware: VirtualHardware) -> None:
         bus = hardware.bus
         super().__init__(
-            robot, bus.elapse, lambda: bus.now, robot.safety.moving_speed, SIM_POLL_INTERVAL_S
+            robot,
+            bus.elapse,
+            lambda: bus.now,
+            robot.safety.moving_speed,
+            SIM_POLL_INTERVAL_S,
+            SIM_SETTLE_QUANTILE,
         )
         self.hardware = hardware
 
@@ -264,6 +284,7 @@ def open_session(
                 clock=backend.clock,
                 moving_speed=backend.moving_speed,
                 poll_interval=backend.poll_interval,
+                settle_quantile=backend.settle_quantile,
             )
             with arm:
                 yield Session(

@@ -159,6 +159,8 @@ def test_waits_that_only_move_the_clock_change_nothing(
     """The simulator's arm lets the world and the firmware catch up at the next packet; with
     them stepped at every wait instead, the same moves end in the same readings, bit for bit."""
     monkeypatch.setenv("NICU_ARM_HOME", str(tmp_path))
+    with open_session(nicu, f"sim:{nicu.name}"):
+        pass  # calibrates: the arm of a calibrating session starts its first move elsewhere
     rng = np.random.default_rng(5)
     outcomes = []
     for eager in (False, True):
@@ -167,7 +169,7 @@ def test_waits_that_only_move_the_clock_change_nothing(
             if eager:
                 opened.arm._wait = bus.wait
             bounds = opened.arm.policy.limits
-            start = bus.now  # the first session calibrates first
+            start = bus.now
             readings = []
             for _ in range(6):
                 target = rng.uniform(bounds[:, 0], bounds[:, 1]) * 0.3 + home(nicu) * 0.7

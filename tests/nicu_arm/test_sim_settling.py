@@ -1,5 +1,6 @@
-"""Why the simulated NICU moves at 100 Moving Speed units and not at the no-load speed: babbling
-steps settle sooner (firmware_config/robots/nicu.yaml)."""
+"""Settling on the simulator: why the simulated NICU moves at 100 Moving Speed units and not at
+the no-load speed (babbling steps settle sooner; firmware_config/robots/nicu.yaml), and the first
+poll of a move finding the share of moves stopped the arm is asked for."""
 
 from __future__ import annotations
 
@@ -10,7 +11,8 @@ import numpy as np
 import pytest
 
 from hal.control_table import control_table
-from nicu_arm.backends import open_session
+from nicu_arm.arm import Arm
+from nicu_arm.backends import SIM_SETTLE_QUANTILE, Session, open_session
 from nicu_arm.robot_config import RobotConfig, load_robot
 
 STEP_RAD = 0.05  # the default learner's largest step per joint
@@ -61,3 +63,53 @@ def test_babbling_steps_settle_sooner_at_the_configured_speed_than_at_the_no_loa
     )
     assert configured.mean() < 0.8 * no_load.mean()
     assert configured.max() < 0.08 < no_load.max()
+
+
+def share_stopped_at_the_first_poll(session: Session, arm: Arm, moves: int) -> float:
+    """The share of ``moves`` babbling steps (after 60 for the arm to learn its margin) whose
+    first state read found every servo stopped."""
+    reads = 0
+    bulk_read = session.bus.bulk_read
+
+    def counted(*args: object) -> object:
+        nonlocal reads
+        reads += 1
+        return bulk_read(*args)  # type: ignore[arg-type]
+
+    session.bus.bulk_read = counted  # type: ignore[method-assign]
+    rng = np.random.default_rng(1)
+    robot = arm.robot
+    home = np.array([robot.home[joint.name] for joint in robot.joints])
+    first_poll_stopped = 0
+    for k in range(60 + moves):
+        target = home.copy()
+        target[arm.learned_columns] += rng.uniform(-STEP_RAD, STEP_RAD, 4)
+        reads = 0
+        arm.move(target)
+        first_poll_stopped += k >= 60 and reads == 1
+    return first_poll_stopped / moves
+
+
+@pytest.mark.parametrize("quantile", [SIM_SETTLE_QUANTILE, 0.5])
+def test_the_first_poll_finds_the_asked_share_of_moves_stopped(
+    quantile: float, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("NICU_ARM_HOME", str(tmp_path))
+    robot = load_robot("nicu")
+    with open_session(robot, "sim:nicu") as session:
+        backend = session.backend
+        arm = Arm(
+            robot,
+            session.bus,
+            session.calibration,
+            session.arm.policy,
+            session.arm.sensor,
+            wait=backend.wait,
+            clock=backend.clock,
+            moving_speed=backend.moving_speed,
+            poll_interval=backend.poll_interval,
+            settle_quantile=quantile,
+        )
+        with arm:
+            share = share_stopped_at_the_first_poll(session, arm, 200)
+    assert abs(share - quantile) < 0.1
