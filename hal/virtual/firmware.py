@@ -126,7 +126,8 @@ class Firmware:
         self.now = 0.0
         """Simulated time (s) of the packet being handled: Realtime Tick counts it."""
         self._joint = joint
-        self._sent_drive: tuple[bytes, object] | None = None  # (drive register bytes, command)
+        self._sent_key = b""  # the drive registers' bytes of the command last sent
+        self._sent_command: DriveCommand | None = None
         self._physics = physics
         self._stall_torque = physics.stall_torque_nm
         self._ticks = physics.ticks_per_revolution
@@ -166,6 +167,8 @@ class Firmware:
         # the bytes holding the drive registers: unchanged bytes, unchanged drive command
         drive = [table[name] for name in self._drive_registers]
         self._drive_span = (min(r.address for r in drive), max(r.end for r in drive))
+        goal = table["goal_position"]
+        self._goal_in_span = (goal.address - self._drive_span[0], goal.end - self._drive_span[0])
         self._hardware_error = 0  # Protocol 2.0: condition bits latched by a shutdown
         self._voltage = register_from_volts(_DEFAULT_SUPPLY_V)  # 0.1 V units
         self._temperature = self.thermal.ambient_c  # degC, unrounded
@@ -402,9 +405,18 @@ class Firmware:
             return
         start, end = self._drive_span
         key = bytes(self._memory[start:end])  # every drive register (and bytes between them)
-        sent = self._sent_drive
-        if sent is not None and sent[0] == key and getattr(self._joint, "drive", None) is sent[1]:
-            return  # the joint runs this very command already (a SYNC_WRITE of unchanged goals)
+        sent_key, command = self._sent_key, self._sent_command
+        # (a JointModel need not show its drive: then every command is sent)
+        if command is not None and getattr(self._joint, "drive", None) is self._sent_command:
+            if sent_key == key:
+                return  # the joint runs this very command already (a SYNC_WRITE of unchanged goals)
+            goal_start, goal_end = self._goal_in_span
+            if key[:goal_start] == sent_key[:goal_start] and key[goal_end:] == sent_key[goal_end:]:
+                # only the goal changed (a move): the rest of the command stands
+                goal = ticks_to_radians(self.image.get("goal_position"), self._ticks)
+                self._joint.command(command._replace(goal_angle=goal))
+                self._sent_key, self._sent_command = key, getattr(self._joint, "drive", None)
+                return
         get, roles = self.image.get, self.roles
         p_name, i_name, d_name = roles.gains
         p_gain, i_gain, d_gain = roles.drive_gains(get(p_name), get(i_name), get(d_name))
@@ -421,7 +433,7 @@ class Firmware:
                 d_gain=d_gain,
             )
         )
-        self._sent_drive = (key, getattr(self._joint, "drive", None))
+        self._sent_key, self._sent_command = key, getattr(self._joint, "drive", None)
 
     def refresh_present(self) -> None:
         """Realtime Tick from :attr:`now`; Present Position, Speed, Load and Moving from the

@@ -14,6 +14,7 @@ from pushing_joint import PushingJoint
 
 from hal.control_table import control_table
 from hal.virtual import KinematicJoint, KinematicWorld, VirtualBus, VirtualServo
+from hal.virtual.joint_model import DriveCommand
 from hal.virtual.port import VirtualPortHandler
 from hal.virtual.thermal import ThermalModel
 
@@ -234,3 +235,44 @@ def test_a_pybullet_joint_blocked_by_an_obstacle_overloads(tmp_path: Path) -> No
         assert (result, error) == (COMM_SUCCESS, 0) and load & 0x3FF >= 950
         port.bus.wait(1.0)
         assert ph.read2ByteTxRx(port, 1, TORQUE_LIMIT) == (0, COMM_SUCCESS, OVERLOAD)
+
+
+class RecordingJoint(KinematicJoint):
+    """A kinematic joint that shows the drive it runs and keeps every command it was given."""
+
+    def __init__(self) -> None:
+        super().__init__(control_table("MX-64").physical, initial_angle=math.pi)
+        self.commands: list[DriveCommand] = []
+
+    @property
+    def drive(self) -> DriveCommand:
+        return self._drive
+
+    def command(self, drive: DriveCommand) -> None:
+        self.commands.append(drive)
+        super().command(drive)
+
+
+def test_each_write_of_drive_registers_sends_the_whole_drive_command() -> None:
+    joint = RecordingJoint()
+    servo = VirtualServo("MX-64", servo_id=1, baudrate=BAUD, joint=joint)
+    port = make_port(servo)
+    moving_speed = control_table("MX-64")["moving_speed"].address
+    writes = [
+        (TORQUE_ENABLE, [1]),
+        (GOAL_POSITION, [0x00, 0x09]),  # 2304: only the goal changes
+        (GOAL_POSITION, [0x00, 0x09]),  # unchanged: nothing is sent
+        (moving_speed, [100, 0]),
+        (GOAL_POSITION, [0x00, 0x0A]),
+        (TORQUE_LIMIT, [0, 2]),
+    ]
+    for address, data in writes:
+        assert ph.writeTxRx(port, 1, address, len(data), data)[0] == COMM_SUCCESS
+    *_, enabled, first_goal, speed, second_goal, limit = joint.commands
+    assert enabled.torque_enabled and first_goal.torque_enabled
+    assert first_goal == enabled._replace(goal_angle=2304 * 2 * math.pi / 4096)
+    assert speed == first_goal._replace(max_speed=speed.max_speed) != first_goal
+    assert second_goal == speed._replace(goal_angle=2560 * 2 * math.pi / 4096)
+    assert limit == second_goal._replace(max_torque=limit.max_torque)
+    assert limit.max_torque == pytest.approx(second_goal.max_torque * 512 / 1023)
+    assert len(joint.commands) == 6  # power-on and the five writes that changed something
