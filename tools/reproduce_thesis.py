@@ -38,9 +38,10 @@ from nicu_arm.atomic import atomic_write_text
 from nicu_arm.learning.job import evaluator_for
 from nicu_arm.learning.kinematic_arms import UrdfArm
 from nicu_arm.robot_config import load_robot
-from nicu_arm.sweep import Engine, Job, Setup, SweepSummary, local, run_sweep
+from nicu_arm.sweep.engines import Engine, local
 from nicu_arm.sweep.space import check_points
-from nicu_arm.sweep.study import ProgressFn, TrialRecord, open_study
+from nicu_arm.sweep.study import ProgressFn, Setup, SweepSummary, TrialRecord, open_study, run_sweep
+from nicu_arm.sweep.trial import Job
 from tools import thesis_figures
 from tools.thesis_data import BEST_4_1_4_2, SUMMARY, TABLES
 from tools.thesis_runs import Curve, LineJob, run_lines, run_samples

@@ -7,8 +7,7 @@ import os
 import sys
 from contextlib import AbstractContextManager
 from pathlib import Path
-
-import optuna
+from typing import TYPE_CHECKING
 
 from nicu_arm.cli.options import DEFAULT_ROBOT, add_robot_argument
 from nicu_arm.cli.progress import ProgressReporter, add_progress_argument
@@ -16,17 +15,12 @@ from nicu_arm.errors import SpaceError, UsageError
 from nicu_arm.learning.methods import METHODS
 from nicu_arm.robot_config import load_robot
 from nicu_arm.sweep import engines
-from nicu_arm.sweep.outputs import BEST_FILE
-from nicu_arm.sweep.space import Grid, Space, parse_grid, parse_ranges
-from nicu_arm.sweep.study import (
-    OBJECTIVES,
-    SAMPLERS,
-    Setup,
-    TrialRecord,
-    check_directory,
-    run_sweep,
-)
+from nicu_arm.sweep.choices import OBJECTIVES, SAMPLERS
 from nicu_arm.sweep.trial import ARMS
+
+if TYPE_CHECKING:
+    from nicu_arm.sweep.space import Space
+    from nicu_arm.sweep.study import TrialRecord
 
 __all__ = ["register", "run"]
 
@@ -140,6 +134,8 @@ def _engine(args: argparse.Namespace) -> AbstractContextManager[engines.Engine]:
 
 
 def _space(args: argparse.Namespace) -> Space:
+    from nicu_arm.sweep.space import parse_grid, parse_ranges
+
     if args.grid is not None:
         if args.trials is not None:
             raise SpaceError("--trials is for --space; a grid runs every combination")
@@ -156,6 +152,12 @@ def _describe(record: TrialRecord) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    import optuna  # (about 0.07 s to load: only when sweeping)
+
+    from nicu_arm.sweep.outputs import BEST_FILE
+    from nicu_arm.sweep.space import Grid
+    from nicu_arm.sweep.study import Setup, check_directory, run_sweep
+
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     space = _space(args)  # a SpaceError is a usage error: exit 2
     robot_name = args.robot or DEFAULT_ROBOT

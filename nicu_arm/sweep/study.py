@@ -34,12 +34,12 @@ from optuna.trial import TrialState
 
 from nicu_arm.errors import SweepError
 from nicu_arm.sweep import outputs
+from nicu_arm.sweep.choices import OBJECTIVES, SAMPLERS
 from nicu_arm.sweep.engines import Engine
 from nicu_arm.sweep.space import Grid, Ranges, Space, to_hyper
 from nicu_arm.sweep.trial import Job, JobResult, run_job
 
 __all__ = [
-    "OBJECTIVES",
     "STUDY_FILE",
     "Setup",
     "SweepSummary",
@@ -51,8 +51,6 @@ __all__ = [
 
 STUDY_FILE = "study.journal"
 STUDY_NAME = "sweep"
-OBJECTIVES = {"final": "final_mm", "mean-over-tests": "mean_over_tests_mm", "dense": "dense_mm"}
-SAMPLERS = ("tpe", "random")
 
 
 @dataclass(frozen=True)

@@ -20,8 +20,9 @@ from optuna.trial import TrialState
 from nicu_arm.cli import main
 from nicu_arm.errors import SpaceError, SweepError
 from nicu_arm.learning.model import load_model
-from nicu_arm.sweep import Engine, Setup, local, parse_grid, parse_ranges, run_sweep
-from nicu_arm.sweep.study import STUDY_FILE, open_study
+from nicu_arm.sweep.engines import Engine, local
+from nicu_arm.sweep.space import parse_grid, parse_ranges
+from nicu_arm.sweep.study import STUDY_FILE, Setup, open_study, run_sweep
 
 GRID = "hidden=0,5;learning_rate=0.717;perturbation=0.1,0.233"
 TINY = ["--robot", "nicu", "--method", "thesis", "--samples", "300", "--test-every", "100"]

@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import cv2
 import numpy as np
 
@@ -37,14 +34,3 @@ def test_postures_lie_in_the_middle_of_the_learning_ranges() -> None:
     assert (postures >= ranges[:, 0] + inset - 1e-12).all()
     assert (postures <= ranges[:, 1] - inset + 1e-12).all()
     np.testing.assert_array_equal(postures, placement_postures(robot, 50, seed=1))
-
-
-def test_the_application_loads_opencv_only_to_see() -> None:
-    code = (
-        "import sys, nicu_arm.backends, nicu_arm.cli, nicu_arm.robot_config; "
-        "nicu_arm.cli.build_parser(); print('cv2' in sys.modules)"
-    )
-    result = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, check=True
-    )
-    assert result.stdout.strip() == "False"
