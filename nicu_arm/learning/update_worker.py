@@ -4,9 +4,11 @@ On two cores the update of one sample (~0.5 ms for the ``default`` method's two 
 can run while the arm makes the next move, whenever that move does not depend on the update (a
 motor path's next posture does not). :class:`UpdateWorker` forks a process that shares the
 networks' parameters, Adam's moments and step counts with this one (an anonymous shared memory
-map, so both see the same numbers) and runs a step function on the minibatches it is handed. The
-result is the same as updating in-process, bit for bit: the same function runs on the same
-arrays, only elsewhere. Whoever reads or writes the networks first calls :meth:`wait`.
+map, so both see the same numbers) and runs one of its step functions on the minibatches it is
+handed (the ``default`` method has two: a whole update, and the forward model's part of one,
+while this process makes the rest). The result is the same as updating in-process, bit for bit:
+the same functions run on the same arrays, only elsewhere. Whoever reads or writes the networks
+first calls :meth:`wait`.
 
 Handing over takes a pipe message each way. A process blocked on a pipe takes about 0.1 ms to wake
 on a virtual machine (its CPU sleeps), as long as a fifth of an update, so each side first polls
@@ -31,7 +33,6 @@ import time
 import traceback
 from collections.abc import Callable, Sequence
 from multiprocessing.connection import Connection
-from typing import Any
 
 import numpy as np
 from threadpoolctl import threadpool_limits
@@ -41,11 +42,11 @@ from nicu_arm.learning.mlp import Adam
 
 __all__ = ["POLL_BEFORE_BLOCKING_S", "StepFunction", "UpdateWorker", "worker_available"]
 
-StepFunction = Callable[..., None]
-"""``step(optimizers, x, u, **options)``: one update of the optimizers' networks on a minibatch
-(x (N, n_x), u (N, n_u)), in place."""
+StepFunction = Callable[[Sequence[Adam], np.ndarray, np.ndarray], None]
+"""``step(optimizers, x, u)``: one update (or part of one) of the optimizers' networks on a
+minibatch (x (N, n_x), u (N, n_u)), in place."""
 
-_HEADER = struct.Struct("<ii")  # updates in this message, rows per minibatch
+_HEADER = struct.Struct("<iii")  # which step, updates in this message, rows per minibatch
 _DONE = b"d"
 
 POLL_BEFORE_BLOCKING_S = 0.005
@@ -66,10 +67,9 @@ def worker_available() -> bool:
 
 
 class UpdateWorker:
-    """Runs ``step`` (a :data:`StepFunction`; the forked process has it as this one does) on
+    """Runs ``steps`` (:data:`StepFunction` s; the forked process has them as this one does) on
     ``optimizers`` in a forked process, on up to ``max_updates`` minibatches of up to
-    ``max_rows`` rows of ``x_width`` and ``u_width`` columns per :meth:`submit`; ``options`` are
-    passed to it as keywords.
+    ``max_rows`` rows of ``x_width`` and ``u_width`` columns per :meth:`submit`.
 
     Moves the optimizers' parameters, moments and step counts into memory shared with the
     worker. Use as a context manager or call :meth:`close`.
@@ -78,8 +78,7 @@ class UpdateWorker:
     def __init__(
         self,
         optimizers: Sequence[Adam],
-        step: StepFunction,
-        options: dict[str, Any],
+        steps: Sequence[StepFunction],
         max_updates: int,
         max_rows: int,
         x_width: int,
@@ -89,11 +88,11 @@ class UpdateWorker:
         floats = sum(3 * n for n in sizes) + max_updates * max_rows * (x_width + u_width)
         self._memory = mmap.mmap(-1, 8 * floats + 8 * len(optimizers))
         view = np.frombuffer(self._memory, dtype=np.float64, count=floats)
-        steps = np.frombuffer(self._memory, np.int64, len(optimizers), offset=8 * floats)
+        step_counts = np.frombuffer(self._memory, np.int64, len(optimizers), offset=8 * floats)
         start = 0
         for k, (opt, n) in enumerate(zip(optimizers, sizes, strict=True)):
             opt.net.move_to(view[start : start + n])
-            opt.move_to(view[start + n : start + 3 * n].reshape(2, n), steps[k : k + 1])
+            opt.move_to(view[start + n : start + 3 * n].reshape(2, n), step_counts[k : k + 1])
             start += 3 * n
         self._x = view[start : start + max_updates * max_rows * x_width].reshape(
             max_updates, max_rows, x_width
@@ -102,20 +101,20 @@ class UpdateWorker:
         self._u = view[start:].reshape(max_updates, max_rows, u_width)
         self._one_blas_thread = threadpool_limits(limits=1, user_api="blas")  # the child's too
         self._process, ours = start_helper(
-            _serve, (list(optimizers), step, options, self._x, self._u), "nicu-arm update worker"
+            _serve, (list(optimizers), list(steps), self._x, self._u), "nicu-arm update worker"
         )
         self._connection: Connection | None = ours
         self._pending = False
 
-    def submit(self, batches: Sequence[tuple[np.ndarray, np.ndarray]]) -> None:
-        """Hand over minibatches ``[(x, u), ...]`` (all of one row count) to be stepped in order;
-        returns at once (after the previous ones are done)."""
+    def submit(self, batches: Sequence[tuple[np.ndarray, np.ndarray]], step: int = 0) -> None:
+        """Hand over minibatches ``[(x, u), ...]`` (all of one row count) to be stepped in order
+        by ``steps[step]``; returns at once (after the previous ones are done)."""
         self.wait()
         rows = len(batches[0][0]) if batches else 0
         for k, (x, u) in enumerate(batches):
             self._x[k, :rows] = x
             self._u[k, :rows] = u
-        self._send(_HEADER.pack(len(batches), rows))
+        self._send(_HEADER.pack(step, len(batches), rows))
         self._pending = True
 
     def wait(self) -> None:
@@ -164,8 +163,7 @@ class UpdateWorker:
 def _serve(
     connection: Connection,
     optimizers: list[Adam],
-    step: StepFunction,
-    options: dict[str, Any],
+    steps: list[StepFunction],
     x: np.ndarray,
     u: np.ndarray,
 ) -> None:
@@ -175,10 +173,10 @@ def _serve(
             message = _receive_soon(connection)
         except EOFError:
             return
-        updates, rows = _HEADER.unpack(message)
+        which, updates, rows = _HEADER.unpack(message)
         try:
             for k in range(updates):
-                step(optimizers, x[k, :rows], u[k, :rows], **options)
+                steps[which](optimizers, x[k, :rows], u[k, :rows])
         except Exception:  # reported to the main process, which raises it
             connection.send_bytes(traceback.format_exc().encode())
         else:

@@ -63,6 +63,7 @@ destinations cost ~5 mm on the fixed set at 10k; ``goal_step`` 0.1 was clearly w
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from typing import Any, ClassVar
 
@@ -136,6 +137,8 @@ class DefaultMethod(Method):
         self.noise: np.ndarray | None = None  # per-path motor offset
         self.prev_unit: np.ndarray | None = None  # last commanded posture, [0, 1] per joint
         self._worker: UpdateWorker | None = None  # see use_update_worker
+        # (x, u, the inverse network's activations for x): an inverse step to finish here
+        self._inverse_step: tuple[np.ndarray, np.ndarray, list[np.ndarray]] | None = None
 
     def start(self, home_sample: Sample) -> None:
         """Home function: zero output weights and the home posture as output bias."""
@@ -221,6 +224,8 @@ class DefaultMethod(Method):
     # -- learning ---------------------------------------------------------------------------
 
     def _learn(self, sample: Sample) -> None:
+        if self._inverse_step is not None:  # the next update steps the forward model again
+            self.finish_updates()
         self.observe(sample)
         self.buffer.add(sample.position, unit_from_joints(sample.q, self.joint_ranges), 1.0)
         h = self.hyper
@@ -232,24 +237,38 @@ class DefaultMethod(Method):
             x = self.model.normalise_goal(self.buffer.positions[idx])
             u = 2.0 * self.buffer.units[idx] - 1.0
             batches.append((x, u))
-        if self._worker is not None:  # made while the arm moves on
-            self._worker.submit(batches)
-            return
-        for x, u in batches:
-            distal_teacher_step((self.forward_opt, self.inverse_opt), x, u, h["redundancy_weight"])
+        if self._worker is None:
+            for x, u in batches:
+                distal_teacher_step(
+                    (self.forward_opt, self.inverse_opt), x, u, h["redundancy_weight"]
+                )
+        elif self.motor_path is False and len(batches) == 1:
+            # the goal path goes on, and its next command needs this update: the worker steps
+            # the forward model while the inverse model's forward pass is made here
+            self._worker.submit(batches, step=_FORWARD_MODEL_STEP)
+            x, u = batches[0]
+            self._inverse_step = (x, u, self.model.net.forward_all(x))
+        else:  # the next move does not need this update: made while the arm moves on
+            self._worker.submit(batches, step=_WHOLE_STEP)
 
     # -- the update worker ------------------------------------------------------------------
 
     def use_update_worker(self) -> None:
         """Make the network updates in a second process from now on, each while the arm makes
-        the next move when that move does not need it (a motor path's). The weights are the
-        same bit for bit (:mod:`nicu_arm.learning.update_worker`)."""
+        the next move when that move does not need it (a motor path's). When it does (a goal
+        path's), the worker steps the forward model while this process makes the inverse
+        model's forward pass, which does not depend on it, and then the rest of the inverse
+        step. The weights are the same bit for bit (:mod:`nicu_arm.learning.update_worker`)."""
         if self._worker is None:
             h = self.hyper
             self._worker = UpdateWorker(
                 [self.forward_opt, self.inverse_opt],
-                distal_teacher_step,
-                {"redundancy_weight": h["redundancy_weight"]},
+                [
+                    functools.partial(
+                        distal_teacher_step, redundancy_weight=h["redundancy_weight"]
+                    ),
+                    forward_model_step,
+                ],
                 max_updates=int(h["updates_per_sample"]),
                 max_rows=int(h["batch_size"]),
                 x_width=3,
@@ -257,13 +276,24 @@ class DefaultMethod(Method):
             )
 
     def finish_updates(self) -> None:
-        """Wait for the update the worker is making, if any."""
+        """Wait for the update the worker is making, if any, and finish an inverse step."""
         if self._worker is not None:
             self._worker.wait()
+        if self._inverse_step is not None:
+            x, u, inverse_acts = self._inverse_step
+            self._inverse_step = None
+            inverse_model_step(
+                (self.forward_opt, self.inverse_opt),
+                x,
+                u,
+                self.hyper["redundancy_weight"],
+                inverse_acts,
+            )
 
     def close(self) -> None:
-        """Stop the update worker (the networks keep their weights)."""
+        """Finish the updates, then stop the update worker (the networks keep their weights)."""
         if self._worker is not None:
+            self.finish_updates()
             self._worker.close()
             self._worker = None
 
@@ -291,19 +321,42 @@ class DefaultMethod(Method):
         self.goals.load_state(part("goal/"))
 
 
+_WHOLE_STEP, _FORWARD_MODEL_STEP = 0, 1  # the update worker's steps, in use_update_worker
+
+
 def distal_teacher_step(
     optimizers: Sequence[Adam], x: np.ndarray, u_sample: np.ndarray, redundancy_weight: float
 ) -> None:
     """One update of both networks on a minibatch of executed pairs: goals ``x`` (N, 3,
     normalised) reached with joints ``u_sample`` (N, n_joints, in [-1, 1]). ``optimizers`` are
     the forward model's and the inverse model's Adam. The forward model ``F: u -> x`` regresses
-    the pairs; then the inverse model ``G: x -> u`` takes the distal-teacher step on
-    ``½‖F(G(x)) - x‖² + redundancy_weight · ½‖G(x) - u_sample‖²`` plus the range penalty."""
+    the pairs (:func:`forward_model_step`); then the inverse model ``G: x -> u`` takes the
+    distal-teacher step (:func:`inverse_model_step`)."""
+    forward_model_step(optimizers, x, u_sample)
+    inverse_model_step(optimizers, x, u_sample, redundancy_weight)
+
+
+def forward_model_step(optimizers: Sequence[Adam], x: np.ndarray, u_sample: np.ndarray) -> None:
+    """The first part of :func:`distal_teacher_step`: the forward model's regression step."""
+    optimizers[0].step(u_sample, x)
+
+
+def inverse_model_step(
+    optimizers: Sequence[Adam],
+    x: np.ndarray,
+    u_sample: np.ndarray,
+    redundancy_weight: float,
+    inverse_acts: list[np.ndarray] | None = None,
+) -> None:
+    """The second part of :func:`distal_teacher_step`: the inverse model's step on
+    ``½‖F(G(x)) - x‖² + redundancy_weight · ½‖G(x) - u_sample‖²`` plus the range penalty,
+    through the forward model as it is now. ``inverse_acts`` are ``G``'s activations for ``x``
+    (:meth:`MLP.forward_all <nicu_arm.learning.mlp.MLP.forward_all>`) if they were made
+    already: they do not depend on the forward model's step."""
     forward_opt, inverse_opt = optimizers
-    forward_opt.step(u_sample, x)
     forward_net, inverse_net = forward_opt.net, inverse_opt.net
     n = len(x)
-    g_acts = inverse_net.forward_all(x)
+    g_acts = inverse_net.forward_all(x) if inverse_acts is None else inverse_acts
     u = g_acts[-1]
     f_acts = forward_net.forward_all(u)
     d_u = forward_net.input_gradient(f_acts, (f_acts[-1] - x) / n)
