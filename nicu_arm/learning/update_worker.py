@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import mmap
 import os
+import select
 import struct
 import time
 import traceback
@@ -53,12 +54,23 @@ POLL_BEFORE_BLOCKING_S = 0.005
 """Seconds either side polls its pipe for the next message before it blocks on it."""
 
 
-def _receive_soon(connection: Connection) -> bytes:
-    """The next message, polled for up to :data:`POLL_BEFORE_BLOCKING_S`, then waited for."""
-    deadline = time.perf_counter() + POLL_BEFORE_BLOCKING_S
-    while not connection.poll(0) and time.perf_counter() < deadline:
-        pass
-    return connection.recv_bytes()
+class _Receiver:
+    """Receives the messages of one end of a pipe: each polled for up to
+    :data:`POLL_BEFORE_BLOCKING_S`, then waited for. It polls with one ``select.poll`` object
+    (about 0.5 us a look; ``Connection.poll`` builds a selector each time, about 8 us)."""
+
+    def __init__(self, connection: Connection) -> None:
+        self.connection = connection
+        self._poller = select.poll()
+        self._poller.register(connection.fileno(), select.POLLIN)  # and hang-up, always
+
+    def receive(self) -> bytes:
+        """The next message; ``EOFError`` once the other end has closed."""
+        look = self._poller.poll
+        deadline = time.perf_counter() + POLL_BEFORE_BLOCKING_S
+        while not look(0) and time.perf_counter() < deadline:
+            pass
+        return self.connection.recv_bytes()
 
 
 def worker_available() -> bool:
@@ -104,6 +116,7 @@ class UpdateWorker:
             _serve, (list(optimizers), list(steps), self._x, self._u), "nicu-arm update worker"
         )
         self._connection: Connection | None = ours
+        self._receiver = _Receiver(ours)
         self._pending = False
 
     def submit(self, batches: Sequence[tuple[np.ndarray, np.ndarray]], step: int = 0) -> None:
@@ -153,7 +166,7 @@ class UpdateWorker:
         if self._connection is None:
             raise RuntimeError("the update worker is closed")
         try:
-            return _receive_soon(self._connection)
+            return self._receiver.receive()
         except EOFError:
             raise RuntimeError(
                 f"the update worker exited (code {self._process.exitcode})"
@@ -168,9 +181,10 @@ def _serve(
     u: np.ndarray,
 ) -> None:
     """The worker's loop: step the minibatches each message names, answer when done."""
+    receiver = _Receiver(connection)
     while True:
         try:
-            message = _receive_soon(connection)
+            message = receiver.receive()
         except EOFError:
             return
         which, updates, rows = _HEADER.unpack(message)
