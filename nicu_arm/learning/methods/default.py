@@ -50,9 +50,10 @@ previous design        10.1/15.8  3.3/6.5    —          (jumps)     0.54
 past goals; its 0.54 s is simulated motion per sample, and its full-torque jumps overheated the
 arm-yaw servo within ~600 samples.) After 6,000 samples the URDF result is 4.8 mm dense /
 9.0 mm fixed. On the simulator (PyBullet arm behind the virtual Dynamixel bus, seeds 0–2) it
-reaches 6.9 mm dense / 15.2 mm fixed after 3,000 samples and 3.1 / 6.3 mm after 10,000, with
-0.110 s of simulated arm motion and 2.8 ms of wall time per sample (test-set evaluations
-included) and no failed measurement; the thesis method moves 8.7° per sample (0.184 s).
+reaches 6.9 mm dense / 15.2 mm fixed after 3,000 samples and 3.2 / 6.7 mm after 10,000, with
+0.068 s of simulated arm motion and 2.2 ms of wall time per sample (two runs side by side,
+test-set evaluations included) and no failed measurement; the thesis method moves 8.5° per
+sample (0.182 s).
 Learner compute is ~0.5 ms per sample.
 Defaults were chosen on these budgets (2–3 seeds, so differences of ~1 mm are noise): more motor
 paths than goal paths (0.7) gave the best fixed-set error (boundary coverage), while goal paths
