@@ -406,8 +406,7 @@ class Firmware:
         start, end = self._drive_span
         key = bytes(self._memory[start:end])  # every drive register (and bytes between them)
         sent_key, command = self._sent_key, self._sent_command
-        # (a JointModel need not show its drive: then every command is sent)
-        if command is not None and getattr(self._joint, "drive", None) is self._sent_command:
+        if command is not None and self._joint_runs(command):
             if sent_key == key:
                 return  # the joint runs this very command already (a SYNC_WRITE of unchanged goals)
             goal_start, goal_end = self._goal_in_span
@@ -434,6 +433,11 @@ class Firmware:
             )
         )
         self._sent_key, self._sent_command = key, getattr(self._joint, "drive", None)
+
+    def _joint_runs(self, command: DriveCommand) -> bool:
+        """Whether the joint runs ``command`` (a JointModel that does not show its drive never
+        does: it is sent every command)."""
+        return getattr(self._joint, "drive", None) is command
 
     def refresh_present(self) -> None:
         """Realtime Tick from :attr:`now`; Present Position, Speed, Load and Moving from the

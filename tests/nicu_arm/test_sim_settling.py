@@ -28,9 +28,10 @@ def settle_times(robot: RobotConfig, steps: np.ndarray) -> np.ndarray:
         home = np.array([robot.home[j.name] for j in robot.joints])
         arm.move(home)
         tables = {j.servo_id: control_table(j.model) for j in robot.joints}
+        moving_flags = {sid: (table, ["moving"]) for sid, table in tables.items()}
         clock = session.simulator.bus
         times = []
-        for offset in [offset for step in steps for offset in (step, 0.0 * step)]:
+        for offset in [offset for step in steps for offset in (step, np.zeros_like(step))]:
             target = home.copy()
             target[arm.learned_columns] += offset
             ticks = {
@@ -41,8 +42,7 @@ def settle_times(robot: RobotConfig, steps: np.ndarray) -> np.ndarray:
             start = clock.now
             while True:
                 clock.elapse(POLL_S)
-                moving = bus.bulk_read({sid: (table, ["moving"]) for sid, table in tables.items()})
-                if not any(values["moving"] for values in moving.values()):
+                if not any(values["moving"] for values in bus.bulk_read(moving_flags).values()):
                     break
                 assert clock.now - start < 1.0, "a babbling step did not settle within 1 s"
             times.append(clock.now - start)
@@ -83,7 +83,7 @@ def share_stopped_at_the_first_poll(session: Session, arm: Arm, moves: int) -> f
     first_poll_stopped = 0
     for k in range(60 + moves):
         target = home.copy()
-        target[arm.learned_columns] += rng.uniform(-STEP_RAD, STEP_RAD, 4)
+        target[arm.learned_columns] += rng.uniform(-STEP_RAD, STEP_RAD, len(arm.learned_columns))
         reads = 0
         arm.move(target)
         first_poll_stopped += k >= 60 and reads == 1
