@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from matplotlib.figure import Figure
 
 from nicu_arm.learning import plots
 from nicu_arm.learning.evaluation import Evaluator, errors_mm
@@ -127,3 +128,20 @@ def test_plots_and_csv_are_written(tmp_path: Path):
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     csv = run.curve.write_csv(tmp_path / "curve.csv").read_text().splitlines()
     assert csv[0] == "samples,lines,set,mean,median,p95,max" and len(csv) > 3
+
+
+def test_each_plot_is_drawn_once(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The layout is made once (tight_layout) and saving draws the figure once: no second draw
+    to lay it out again."""
+    draws: list[str] = []
+    draw = Figure.draw
+
+    def counted(figure: Figure, renderer: object) -> None:
+        draws.append(figure.get_suptitle() or figure.axes[0].get_title())
+        draw(figure, renderer)
+
+    monkeypatch.setattr(Figure, "draw", counted)
+    positions = np.random.default_rng(0).normal(0.0, 0.1, (500, 3))
+    plots.plot_workspace(positions, tmp_path / "ws.png", title="workspace")
+    plots.plot_fixed_errors(positions[:20], np.arange(20.0) * 5, tmp_path / "fixed.png")
+    assert draws == ["workspace", "fixed test set: per-point reach error"]
