@@ -1,14 +1,13 @@
 """A second process that makes a learner's network updates while the first goes on moving the arm.
 
 On two cores the update of one sample (~0.5 ms for the ``default`` method's two 64 x 64 networks)
-can run while the arm makes the next move, whenever that move does not depend on the update (a
-motor path's next posture does not). :class:`UpdateWorker` forks a process that shares the
+can run while the arm makes the next move, whenever that move does not depend on the update (the
+``default`` method's moves never do: a goal path commands with the network one update behind).
+:class:`UpdateWorker` forks a process that shares the
 networks' parameters, Adam's moments and step counts with this one (an anonymous shared memory
-map, so both see the same numbers) and runs one of its step functions on the minibatches it is
-handed (the ``default`` method has two: a whole update, and the forward model's part of one,
-while this process makes the rest). The result is the same as updating in-process, bit for bit:
-the same functions run on the same arrays, only elsewhere. Whoever reads or writes the networks
-first calls :meth:`wait`.
+map, so both see the same numbers) and runs a step function on the minibatches it is handed. The
+result is the same as updating in-process, bit for bit: the same function runs on the same
+arrays, only elsewhere. Whoever reads or writes the networks first calls :meth:`wait`.
 
 Handing over takes a pipe message each way. A process blocked on a pipe takes about 0.1 ms to wake
 on a virtual machine (its CPU sleeps), as long as a fifth of an update, so each side first polls
@@ -44,10 +43,10 @@ from nicu_arm.learning.mlp import Adam
 __all__ = ["POLL_BEFORE_BLOCKING_S", "StepFunction", "UpdateWorker", "worker_available"]
 
 StepFunction = Callable[[Sequence[Adam], np.ndarray, np.ndarray], None]
-"""``step(optimizers, x, u)``: one update (or part of one) of the optimizers' networks on a
-minibatch (x (N, n_x), u (N, n_u)), in place."""
+"""``step(optimizers, x, u)``: one update of the optimizers' networks on a minibatch
+(x (N, n_x), u (N, n_u)), in place."""
 
-_HEADER = struct.Struct("<iii")  # which step, updates in this message, rows per minibatch
+_HEADER = struct.Struct("<ii")  # updates in this message, rows per minibatch
 _DONE = b"d"
 
 POLL_BEFORE_BLOCKING_S = 0.005
@@ -79,7 +78,7 @@ def worker_available() -> bool:
 
 
 class UpdateWorker:
-    """Runs ``steps`` (:data:`StepFunction` s; the forked process has them as this one does) on
+    """Runs ``step`` (a :data:`StepFunction`; the forked process has it as this one does) on
     ``optimizers`` in a forked process, on up to ``max_updates`` minibatches of up to
     ``max_rows`` rows of ``x_width`` and ``u_width`` columns per :meth:`submit`.
 
@@ -90,7 +89,7 @@ class UpdateWorker:
     def __init__(
         self,
         optimizers: Sequence[Adam],
-        steps: Sequence[StepFunction],
+        step: StepFunction,
         max_updates: int,
         max_rows: int,
         x_width: int,
@@ -113,21 +112,21 @@ class UpdateWorker:
         self._u = view[start:].reshape(max_updates, max_rows, u_width)
         self._one_blas_thread = threadpool_limits(limits=1, user_api="blas")  # the child's too
         self._process, ours = start_helper(
-            _serve, (list(optimizers), list(steps), self._x, self._u), "nicu-arm update worker"
+            _serve, (list(optimizers), step, self._x, self._u), "nicu-arm update worker"
         )
         self._connection: Connection | None = ours
         self._receiver = _Receiver(ours)
         self._pending = False
 
-    def submit(self, batches: Sequence[tuple[np.ndarray, np.ndarray]], step: int = 0) -> None:
-        """Hand over minibatches ``[(x, u), ...]`` (all of one row count) to be stepped in order
-        by ``steps[step]``; returns at once (after the previous ones are done)."""
+    def submit(self, batches: Sequence[tuple[np.ndarray, np.ndarray]]) -> None:
+        """Hand over minibatches ``[(x, u), ...]`` (all of one row count) to be stepped in order;
+        returns at once (after the previous ones are done)."""
         self.wait()
         rows = len(batches[0][0]) if batches else 0
         for k, (x, u) in enumerate(batches):
             self._x[k, :rows] = x
             self._u[k, :rows] = u
-        self._send(_HEADER.pack(step, len(batches), rows))
+        self._send(_HEADER.pack(len(batches), rows))
         self._pending = True
 
     def wait(self) -> None:
@@ -176,7 +175,7 @@ class UpdateWorker:
 def _serve(
     connection: Connection,
     optimizers: list[Adam],
-    steps: list[StepFunction],
+    step: StepFunction,
     x: np.ndarray,
     u: np.ndarray,
 ) -> None:
@@ -187,10 +186,10 @@ def _serve(
             message = receiver.receive()
         except EOFError:
             return
-        which, updates, rows = _HEADER.unpack(message)
+        updates, rows = _HEADER.unpack(message)
         try:
             for k in range(updates):
-                steps[which](optimizers, x[k, :rows], u[k, :rows])
+                step(optimizers, x[k, :rows], u[k, :rows])
         except Exception:  # reported to the main process, which raises it
             connection.send_bytes(traceback.format_exc().encode())
         else:

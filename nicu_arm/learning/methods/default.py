@@ -12,10 +12,12 @@ of full-range, full-torque jumps. Movements are grouped into paths (counted in `
 * otherwise a *goal path* (goal babbling as in Rolf 2013 and the thesis): targets move in steps
   of ``goal_step`` (normalised goal units) along a straight line from the current hand position
   to a destination, and the command is ``G(x*_t)`` (plus an optional per-path motor offset
-  ``motor_noise``), limited to the joint step. The destination seeks poorly learned regions: half
-  the time the worst-reached of ``tournament`` random past targets (the learner's own observed
-  reach error ``‖x − x*‖``; a picked target's error is reset so it is retried, not repeated),
-  otherwise a random past position, plus ``N(0, goal_noise²)`` that pushes the frontier out.
+  ``motor_noise``), limited to the joint step, with ``G`` as it was before the latest sample's
+  update (see *Commands one update behind* below). The destination seeks poorly learned
+  regions: half the time the worst-reached of ``tournament`` random past targets (the learner's
+  own observed reach error ``‖x − x*‖``; a picked target's error is reset so it is retried, not
+  repeated), otherwise a random past position, plus ``N(0, goal_noise²)`` that pushes the
+  frontier out.
 
 The method knows only the joint ranges and ``move(q) → position``; nothing about the arm's
 geometry.
@@ -35,6 +37,15 @@ executed sample (normalised goal space ``x_n``, joints as ``u ∈ [−1, 1]`` ov
 The replay buffer is what makes path exploration affordable: consecutive samples are strongly
 correlated, which online back-propagation (thesis, Rolf) turns into forgetting, while uniform
 replay over all history keeps every region in training.
+
+**Commands one update behind.** A goal path's command comes from the inverse network as it was
+before the update on the latest sample (a copy taken before each update), so no command waits for
+an update: with the update worker (:meth:`DefaultMethod.use_update_worker`) every update runs while
+the arm makes the next move, on the other core. One update of the ~10,000 a 10,000-sample run
+makes is a small change of ``G`` (a learning rate of 0.002 on one minibatch); the learning
+results are the same within the spread of seeds (measured below). The update itself is the full
+distal-teacher step on the latest sample, in process or in the worker alike, so both give the
+same weights bit for bit.
 
 **Measured** (``tools/bench_learning.py``, median of seeds 0–2, dense set = 1,000 goals from
 uniform joint samples, fixed set = the thesis' points ≥ 10 cm apart; mean errors):
@@ -138,8 +149,9 @@ class DefaultMethod(Method):
         self.noise: np.ndarray | None = None  # per-path motor offset
         self.prev_unit: np.ndarray | None = None  # last commanded posture, [0, 1] per joint
         self._worker: UpdateWorker | None = None  # see use_update_worker
-        # (x, u, the inverse network's activations for x): an inverse step to finish here
-        self._inverse_step: tuple[np.ndarray, np.ndarray, list[np.ndarray]] | None = None
+        inverse = self.model.net
+        # the inverse network before the latest update: what goal paths command with
+        self.command_net = MLP(inverse.sizes, inverse.hidden, inverse.output)
 
     def start(self, home_sample: Sample) -> None:
         """Home function: zero output weights and the home posture as output bias."""
@@ -186,8 +198,7 @@ class DefaultMethod(Method):
             assert self.line_start is not None and self.line_end is not None
             f = min(1.0, self.line_k / self.line_n)
             goal = self.line_start + f * (self.line_end - self.line_start)
-            self.finish_updates()  # the command needs the network as of the last sample
-            wanted = self.model.predict_unit(goal) + self.noise
+            wanted = self._command(goal) + self.noise
         delta = np.clip(wanted - self.prev_unit, -self.unit_step, self.unit_step)
         unit = np.clip(self.prev_unit + delta, 0.0, 1.0)
         arrived = bool(np.all(np.abs(wanted - self.prev_unit) <= self.unit_step))
@@ -224,9 +235,13 @@ class DefaultMethod(Method):
 
     # -- learning ---------------------------------------------------------------------------
 
+    def _command(self, goal: np.ndarray) -> np.ndarray:
+        """A goal path's command for ``goal`` (3,) metres: [0, 1] per joint, not clipped, from
+        :attr:`command_net` (the inverse network before the latest update)."""
+        model = self.model
+        return model.unit_from_output(self.command_net.forward(model.normalise_goal(goal)))
+
     def _learn(self, sample: Sample) -> None:
-        if self._inverse_step is not None:  # the next update steps the forward model again
-            self.finish_updates()
         self.observe(sample)
         self.buffer.add(sample.position, unit_from_joints(sample.q, self.joint_ranges), 1.0)
         h = self.hyper
@@ -238,38 +253,28 @@ class DefaultMethod(Method):
             x = self.model.normalise_goal(self.buffer.positions[idx])
             u = 2.0 * self.buffer.units[idx] - 1.0
             batches.append((x, u))
+        self.finish_updates()  # the update of the sample before
+        self.command_net.flat[...] = self.model.net.flat
         if self._worker is None:
             for x, u in batches:
                 distal_teacher_step(
                     (self.forward_opt, self.inverse_opt), x, u, h["redundancy_weight"]
                 )
-        elif self.motor_path is False and len(batches) == 1:
-            # the goal path goes on, and its next command needs this update: the worker steps
-            # the forward model while the inverse model's forward pass is made here
-            self._worker.submit(batches, step=_FORWARD_MODEL_STEP)
-            x, u = batches[0]
-            self._inverse_step = (x, u, self.model.net.forward_all(x))
-        else:  # the next move does not need this update: made while the arm moves on
-            self._worker.submit(batches, step=_WHOLE_STEP)
+        else:  # made while the arm makes the next move
+            self._worker.submit(batches)
 
     # -- the update worker ------------------------------------------------------------------
 
     def use_update_worker(self) -> None:
         """Make the network updates in a second process from now on, each while the arm makes
-        the next move when that move does not need it (a motor path's). When it does (a goal
-        path's), the worker steps the forward model while this process makes the inverse
-        model's forward pass, which does not depend on it, and then the rest of the inverse
-        step. The weights are the same bit for bit (:mod:`nicu_arm.learning.update_worker`)."""
+        the next move (which does not wait for it: see *Commands one update behind* in the
+        module docstring). The weights are the same bit for bit
+        (:mod:`nicu_arm.learning.update_worker`)."""
         if self._worker is None:
             h = self.hyper
             self._worker = UpdateWorker(
                 [self.forward_opt, self.inverse_opt],
-                [
-                    functools.partial(
-                        distal_teacher_step, redundancy_weight=h["redundancy_weight"]
-                    ),
-                    forward_model_step,
-                ],
+                functools.partial(distal_teacher_step, redundancy_weight=h["redundancy_weight"]),
                 max_updates=int(h["updates_per_sample"]),
                 max_rows=int(h["batch_size"]),
                 x_width=3,
@@ -277,19 +282,9 @@ class DefaultMethod(Method):
             )
 
     def finish_updates(self) -> None:
-        """Wait for the update the worker is making, if any, and finish an inverse step."""
+        """Wait for the update the worker is making, if any."""
         if self._worker is not None:
             self._worker.wait()
-        if self._inverse_step is not None:
-            x, u, inverse_acts = self._inverse_step
-            self._inverse_step = None
-            inverse_model_step(
-                (self.forward_opt, self.inverse_opt),
-                x,
-                u,
-                self.hyper["redundancy_weight"],
-                inverse_acts,
-            )
 
     def close(self) -> None:
         """Finish the updates, then stop the update worker (the networks keep their weights)."""
@@ -301,8 +296,10 @@ class DefaultMethod(Method):
     # -- state ------------------------------------------------------------------------------
 
     def extra_arrays(self) -> dict[str, np.ndarray]:
-        """Forward network, both Adam states, the replay buffer and the goal memory."""
+        """Forward network, the inverse network before the latest update, both Adam states, the
+        replay buffer and the goal memory."""
         out = {f"fwd/{k}": v for k, v in self.forward_net.params().items()}
+        out.update({f"cmd/{k}": v for k, v in self.command_net.params().items()})
         out.update({f"iopt/{k}": v for k, v in self.inverse_opt.state().items()})
         out.update({f"fopt/{k}": v for k, v in self.forward_opt.state().items()})
         out.update({f"buf/{k}": v for k, v in self.buffer.state().items()})
@@ -316,13 +313,13 @@ class DefaultMethod(Method):
             return {k[len(prefix) :]: v for k, v in arrays.items() if k.startswith(prefix)}
 
         self.forward_net.set_params(part("fwd/"))
+        # a checkpoint from before goal paths commanded one update behind has no copy: the run
+        # goes on from the network as it is
+        self.command_net.set_params(part("cmd/") or self.model.net.params())
         self.inverse_opt.load_state(part("iopt/"))
         self.forward_opt.load_state(part("fopt/"))
         self.buffer.load_state(part("buf/"))
         self.goals.load_state(part("goal/"))
-
-
-_WHOLE_STEP, _FORWARD_MODEL_STEP = 0, 1  # the update worker's steps, in use_update_worker
 
 
 def distal_teacher_step(
@@ -331,33 +328,13 @@ def distal_teacher_step(
     """One update of both networks on a minibatch of executed pairs: goals ``x`` (N, 3,
     normalised) reached with joints ``u_sample`` (N, n_joints, in [-1, 1]). ``optimizers`` are
     the forward model's and the inverse model's Adam. The forward model ``F: u -> x`` regresses
-    the pairs (:func:`forward_model_step`); then the inverse model ``G: x -> u`` takes the
-    distal-teacher step (:func:`inverse_model_step`)."""
-    forward_model_step(optimizers, x, u_sample)
-    inverse_model_step(optimizers, x, u_sample, redundancy_weight)
-
-
-def forward_model_step(optimizers: Sequence[Adam], x: np.ndarray, u_sample: np.ndarray) -> None:
-    """The first part of :func:`distal_teacher_step`: the forward model's regression step."""
-    optimizers[0].step(u_sample, x)
-
-
-def inverse_model_step(
-    optimizers: Sequence[Adam],
-    x: np.ndarray,
-    u_sample: np.ndarray,
-    redundancy_weight: float,
-    inverse_acts: list[np.ndarray] | None = None,
-) -> None:
-    """The second part of :func:`distal_teacher_step`: the inverse model's step on
-    ``½‖F(G(x)) - x‖² + redundancy_weight · ½‖G(x) - u_sample‖²`` plus the range penalty,
-    through the forward model as it is now. ``inverse_acts`` are ``G``'s activations for ``x``
-    (:meth:`MLP.forward_all <nicu_arm.learning.mlp.MLP.forward_all>`) if they were made
-    already: they do not depend on the forward model's step."""
+    the pairs; then the inverse model ``G: x -> u`` takes the distal-teacher step on
+    ``½‖F(G(x)) - x‖² + redundancy_weight · ½‖G(x) - u_sample‖²`` plus the range penalty."""
     forward_opt, inverse_opt = optimizers
+    forward_opt.step(u_sample, x)
     forward_net, inverse_net = forward_opt.net, inverse_opt.net
     n = len(x)
-    g_acts = inverse_net.forward_all(x) if inverse_acts is None else inverse_acts
+    g_acts = inverse_net.forward_all(x)
     u = g_acts[-1]
     f_acts = forward_net.forward_all(u)
     d_u = forward_net.input_gradient(f_acts, (f_acts[-1] - x) / n)

@@ -10,6 +10,7 @@ from nicu_arm.learning.environment import GuardedArm
 from nicu_arm.learning.evaluation import errors_mm
 from nicu_arm.learning.kinematic_arms import NicuChainArm, PlanarArm
 from nicu_arm.learning.methods import METHODS, make_method
+from nicu_arm.learning.normalization import joints_from_unit
 from nicu_arm.learning.run import BabblingRun
 from nicu_arm.learning.test_sets import dense_set
 
@@ -114,3 +115,39 @@ def test_default_makes_bounded_joint_steps_along_paths():
     assert steps.max() <= method.hyper["max_joint_step"] + 1e-12
     assert steps.mean() > 0.5 * method.hyper["max_joint_step"]  # it does move
     assert method.lines > 10 and method.goals.size > 0  # paths end; goal paths are made
+
+
+def test_default_goal_paths_command_with_the_inverse_network_one_update_behind():
+    """A goal path's command is G(goal) with G as it was before the latest sample's update; the
+    update on each sample is then copied for the command after the next."""
+    arm = NicuChainArm()
+    commanded: list[np.ndarray] = []
+    move = arm.move
+    arm.move = lambda q: (commanded.append(q), move(q))[1]  # type: ignore[method-assign]
+    # goal paths only, and a joint step that never binds: the command is the network's output
+    method = make_method(
+        "default", arm.joint_ranges, arm.home, seed=2, motor_path_share=0.0, max_joint_step=10.0
+    )
+    run = BabblingRun(arm, method)
+    run.run(30)
+    model = method.model
+    command_net = method.command_net
+    assert command_net is not model.net
+    before = command_net.params(), model.net.params(), model.offset.copy(), model.scale
+    goals_made = method.goals.size
+    run.run(1)
+    assert method.goals.size == goals_made + 1  # the step was on a goal path
+    goal = method.goals.positions[goals_made]
+
+    def command_with(params: dict[str, np.ndarray]) -> np.ndarray:
+        command_net.set_params(params)
+        x = (goal - before[2]) / before[3]
+        unit = np.clip(model.unit_from_output(command_net.forward(x)), 0.0, 1.0)
+        return joints_from_unit(unit, arm.joint_ranges)
+
+    after = command_net.params()
+    np.testing.assert_array_equal(commanded[-1], command_with(before[0]))
+    assert not np.allclose(commanded[-1], command_with(before[1]))  # not the latest network
+    for key, value in before[1].items():  # the copy for the next command: before this update
+        np.testing.assert_array_equal(after[key], value)
+        assert not np.array_equal(model.net.params()[key], value)

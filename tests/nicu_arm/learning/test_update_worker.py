@@ -64,7 +64,7 @@ def test_updates_in_the_worker_give_the_same_weights_bit_for_bit(tmp_path: Path)
 
 def test_a_step_that_fails_in_the_worker_raises_here() -> None:
     optimizer = Adam(MLP([2, 3, 1], "tanh", "linear"))
-    with UpdateWorker([optimizer], [operator.truediv], 1, 4, 2, 1) as worker:
+    with UpdateWorker([optimizer], operator.truediv, 1, 4, 2, 1) as worker:
         worker.submit([(np.zeros((4, 2)), np.zeros((4, 1)))])
         with pytest.raises(RuntimeError, match=r"(?s)the update worker failed:.*TypeError"):
             worker.wait()
@@ -74,7 +74,7 @@ def test_a_step_that_fails_in_the_worker_raises_here() -> None:
 def test_closing_ends_the_worker_and_keeps_the_weights() -> None:
     optimizer = Adam(MLP([2, 3, 1], "tanh", "linear"))
     before = optimizer.net.flat.copy()
-    worker = UpdateWorker([optimizer], [distal_teacher_step], 1, 4, 2, 1)
+    worker = UpdateWorker([optimizer], distal_teacher_step, 1, 4, 2, 1)
     process = worker._process
     worker.close()
     worker.close()
@@ -94,7 +94,7 @@ def test_a_worker_idle_past_its_polling_takes_the_next_update() -> None:
     rng = np.random.default_rng(2)
     batches = [(rng.normal(size=(4, 2)), rng.normal(size=(4, 1))) for _ in range(3)]
     here, there = (Adam(MLP([2, 3, 1], "tanh", "linear")) for _ in range(2))
-    with UpdateWorker([there], [_adam_step], 1, 4, 2, 1) as worker:
+    with UpdateWorker([there], _adam_step, 1, 4, 2, 1) as worker:
         for x, u in batches:
             here.step(x, u)
             worker.submit([(x, u)])
@@ -110,7 +110,7 @@ def _record_blas_threads(optimizers: Sequence[Adam], x: np.ndarray, u: np.ndarra
 def test_both_processes_keep_blas_to_one_thread_while_the_worker_runs() -> None:
     before = [info["num_threads"] for info in threadpool_info()]
     optimizer = Adam(MLP([2, 3, 1], "tanh", "linear"))
-    with UpdateWorker([optimizer], [_record_blas_threads], 1, 4, 2, 1) as worker:
+    with UpdateWorker([optimizer], _record_blas_threads, 1, 4, 2, 1) as worker:
         assert max(info["num_threads"] for info in threadpool_info()) == 1
         worker.submit([(np.zeros((4, 2)), np.zeros((4, 1)))])
         worker.wait()
