@@ -43,7 +43,8 @@ before the update on the latest sample (a copy taken before each update), so no 
 an update: with the update worker (:meth:`DefaultMethod.use_update_worker`) every update runs while
 the arm makes the next move, on the other core. One update of the ~10,000 a 10,000-sample run
 makes is a small change of ``G`` (a learning rate of 0.002 on one minibatch); the learning
-results are the same within the spread of seeds (measured below). The update itself is the full
+results are the same within the spread of seeds (measured below: "commands up to date" is the
+method with each command from the latest network). The update itself is the full
 distal-teacher step on the latest sample, in process or in the worker alike, so both give the
 same weights bit for bit.
 
@@ -53,18 +54,21 @@ uniform joint samples, fixed set = the thesis' points ≥ 10 cm apart; mean erro
 =====================  =========  =========  =========  ==========  ==============
 NICU URDF kinematics   3,000      10,000     100,000    joint step  sim s/sample
 =====================  =========  =========  =========  ==========  ==============
-dense / fixed (mm)     7.4/14.4   3.2/6.0    2.6/3.4    2.8°        0.082
+dense / fixed (mm)     6.2/14.2   3.5/5.6    2.8/3.3    2.8°        0.082
+commands up to date    7.4/14.4   3.2/6.0    2.6/3.4    2.8°        0.082
 previous design        10.1/15.8  3.3/6.5    —          (jumps)     0.54
 =====================  =========  =========  =========  ==========  ==============
 
 (previous design, seed 0 only: 30 % uniformly random postures, the rest aimed near arbitrary
 past goals; its 0.54 s is simulated motion per sample, and its full-torque jumps overheated the
-arm-yaw servo within ~600 samples.) After 6,000 samples the URDF result is 4.8 mm dense /
-9.0 mm fixed. On the simulator (PyBullet arm behind the virtual Dynamixel bus, seeds 0–2) it
-reaches 6.9 mm dense / 15.2 mm fixed after 3,000 samples and 3.2 / 6.7 mm after 10,000, with
-0.068 s of simulated arm motion and 2.2 ms of wall time per sample (two runs side by side,
-test-set evaluations included) and no failed measurement; the thesis method moves 8.5° per
-sample (0.182 s).
+arm-yaw servo within ~600 samples.) After 6,000 samples the URDF result is 4.2 mm dense /
+8.8 mm fixed. On the simulator (PyBullet arm behind the virtual Dynamixel bus, seeds 0–2) it
+reaches 6.3 mm dense / 15.5 mm fixed after 3,000 samples and 3.9 / 6.0 mm after 10,000, with
+0.068 s of simulated arm motion per sample and no failed measurement; the thesis method moves
+8.5° per sample (0.182 s). One update behind against up to date, mean errors at 10,000
+samples: on the URDF kinematics over seeds 0–8, 3.76 / 6.59 mm against 3.66 / 6.04 (the seeds
+alone range over 2.8–6.2 mm dense); on the simulator over seeds 0–5, 4.02 / 6.34 mm against
+3.54 / 6.66.
 Learner compute is ~0.5 ms per sample.
 Defaults were chosen on these budgets (2–3 seeds, so differences of ~1 mm are noise): more motor
 paths than goal paths (0.7) gave the best fixed-set error (boundary coverage), while goal paths
