@@ -151,3 +151,20 @@ def test_default_goal_paths_command_with_the_inverse_network_one_update_behind()
     for key, value in before[1].items():  # the copy for the next command: before this update
         np.testing.assert_array_equal(after[key], value)
         assert not np.array_equal(model.net.params()[key], value)
+
+
+def test_default_state_without_the_command_copy_goes_on_from_the_network():
+    """A checkpoint written before goal paths commanded one update behind has no copy of the
+    network for the commands: the restored method commands with its inverse network as it is."""
+    arm = NicuChainArm()
+    method = _train("default", arm, 200)
+    arrays, meta = method.state()
+    older = {k: v for k, v in arrays.items() if not k.startswith("cmd/")}
+    assert len(older) < len(arrays)
+    restored = make_method("default", arm.joint_ranges, arm.home, seed=0)
+    restored.load_state(older, meta)
+    for key, value in restored.model.net.params().items():
+        np.testing.assert_array_equal(restored.command_net.params()[key], value)
+    run = BabblingRun(arm, restored)
+    run.run(20)  # and it babbles on
+    assert run.samples == 20
