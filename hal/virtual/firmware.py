@@ -406,23 +406,25 @@ class Firmware:
         start, end = self._drive_span
         key = bytes(self._memory[start:end])  # every drive register (and bytes between them)
         sent_key, command = self._sent_key, self._sent_command
-        if command is not None and self._joint_runs(command):
-            if sent_key == key:
-                return  # the joint runs this very command already (a SYNC_WRITE of unchanged goals)
-            goal_start, goal_end = self._goal_in_span
-            if key[:goal_start] == sent_key[:goal_start] and key[goal_end:] == sent_key[goal_end:]:
-                # only the goal changed (a move): the rest of the command stands
-                goal = ticks_to_radians(self.image.get("goal_position"), self._ticks)
-                self._joint.command(command._replace(goal_angle=goal))
-                self._sent_key, self._sent_command = key, getattr(self._joint, "drive", None)
-                return
-        get, roles = self.image.get, self.roles
-        p_name, i_name, d_name = roles.gains
-        p_gain, i_gain, d_gain = roles.drive_gains(get(p_name), get(i_name), get(d_name))
-        self._joint.command(
-            DriveCommand(
+        if command is not None and not self._joint_runs(command):
+            command = None  # the joint runs another command now: send a whole one
+        if command is not None and sent_key == key:
+            return  # the joint runs this very command already (a SYNC_WRITE of unchanged goals)
+        goal = ticks_to_radians(self.image.get("goal_position"), self._ticks)
+        goal_start, goal_end = self._goal_in_span
+        if (
+            command is not None
+            and key[:goal_start] == sent_key[:goal_start]
+            and key[goal_end:] == sent_key[goal_end:]
+        ):
+            new_command = command._replace(goal_angle=goal)  # only the goal changed (a move)
+        else:
+            get, roles = self.image.get, self.roles
+            p_name, i_name, d_name = roles.gains
+            p_gain, i_gain, d_gain = roles.drive_gains(get(p_name), get(i_name), get(d_name))
+            new_command = DriveCommand(
                 torque_enabled=get("torque_enable") == 1,
-                goal_angle=ticks_to_radians(get("goal_position"), self._ticks),
+                goal_angle=goal,
                 max_speed=roles.speed_cap_rad_s(get(roles.speed_cap), self._physics),
                 max_torque=roles.torque_cap_nm(
                     get(roles.torque_cap), self._stall_torque, self._current_limit()
@@ -431,7 +433,7 @@ class Firmware:
                 i_gain=i_gain,
                 d_gain=d_gain,
             )
-        )
+        self._joint.command(new_command)
         self._sent_key, self._sent_command = key, getattr(self._joint, "drive", None)
 
     def _joint_runs(self, command: DriveCommand) -> bool:

@@ -42,9 +42,11 @@ class InverseModel:
         """Joints (..., n) radians → network targets."""
         return self.output_from_unit(unit_from_joints(q, self.joint_ranges))
 
-    def predict_unit(self, goals: np.ndarray) -> np.ndarray:
-        """Goals (..., 3) metres → [0, 1] per joint, not clipped."""
-        return self.unit_from_output(self.net.forward(self.normalise_goal(goals)))
+    def predict_unit(self, goals: np.ndarray, net: MLP | None = None) -> np.ndarray:
+        """Goals (..., 3) metres → [0, 1] per joint, not clipped; through ``net`` (a copy of
+        :attr:`net` with other weights, say) instead of :attr:`net` if given."""
+        net = self.net if net is None else net
+        return self.unit_from_output(net.forward(self.normalise_goal(goals)))
 
     def predict(self, goals: np.ndarray) -> np.ndarray:
         """Goals (N, 3) or (3,) metres, base frame → joints radians, clipped to the ranges."""

@@ -242,8 +242,7 @@ class DefaultMethod(Method):
     def _command(self, goal: np.ndarray) -> np.ndarray:
         """A goal path's command for ``goal`` (3,) metres: [0, 1] per joint, not clipped, from
         :attr:`command_net` (the inverse network before the latest update)."""
-        model = self.model
-        return model.unit_from_output(self.command_net.forward(model.normalise_goal(goal)))
+        return self.model.predict_unit(goal, self.command_net)
 
     def _learn(self, sample: Sample) -> None:
         self.observe(sample)
