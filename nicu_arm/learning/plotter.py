@@ -5,8 +5,10 @@ Importing matplotlib takes about 0.3 s and a first figure sets up fonts and text
 :mod:`nicu_arm.learning.plots` (matplotlib) and draws a throw-away figure at once, on the other
 core, and then waits for plot jobs. At the end of the run the main process hands it the jobs
 (``plots`` function names and their arguments), writes the weights meanwhile, and waits for the
-files. The plotter draws one job itself and each other one in a forked copy of itself, so a
-10,000-sample run's three plots take about the time of the slowest.
+files. The plotter runs at a lower priority (:data:`NICENESS`): loading matplotlib takes the
+core the update worker needs (the first 300 samples of a 10,000-sample babble took 1.0 s instead
+of 0.6 s at the same priority). The plotter draws one job itself and each other one in a forked
+copy of itself, so a 10,000-sample run's three plots take about the time of the slowest.
 :func:`draw_here` draws the same jobs in-process, where there is no ``fork``.
 
 The plotter is a helper process (:mod:`nicu_arm.learning.helper_process`: forked, deaf to Ctrl-C,
@@ -23,7 +25,10 @@ from typing import Any
 
 from nicu_arm.learning.helper_process import fork_available, start_helper
 
-__all__ = ["PlotJob", "Plotter", "draw_here", "plotter_available"]
+__all__ = ["NICENESS", "PlotJob", "Plotter", "draw_here", "plotter_available"]
+
+NICENESS = 10
+"""How much lower the plotter's priority is than the main process's (``os.nice`` increment)."""
 
 PlotJob = tuple[str, tuple[Any, ...], dict[str, Any]]
 """A plot to draw: the name of a :mod:`nicu_arm.learning.plots` function, its arguments and
@@ -89,6 +94,7 @@ class Plotter:
 def _serve(connection: Connection) -> None:
     """The plotter's loop: import matplotlib and warm it up, then draw each job list it is
     sent, one job per process."""
+    os.nice(NICENESS)
     _warm_up()
     while True:
         try:

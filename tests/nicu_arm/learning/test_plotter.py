@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from nicu_arm.learning.plotter import PlotJob, Plotter, draw_here, plotter_available
+from nicu_arm.learning.plotter import NICENESS, PlotJob, Plotter, draw_here, plotter_available
 
 pytestmark = pytest.mark.skipif(not plotter_available(), reason="needs fork")
 
@@ -52,3 +53,14 @@ def test_a_plot_that_fails_there_raises_here(tmp_path: Path, failing: int) -> No
         plotter.start(_jobs(tmp_path))  # it goes on serving
         plotter.finish()
     assert (tmp_path / "workspace.png").is_file()
+
+
+def test_the_plotter_yields_its_core(tmp_path: Path) -> None:
+    """It runs at a lower priority than the main process, whose own stays as it was."""
+    ours = os.getpriority(os.PRIO_PROCESS, 0)
+    with Plotter() as plotter:
+        plotter.start(_jobs(tmp_path))
+        plotter.finish()  # the plotter has set its priority before it draws
+        theirs = os.getpriority(os.PRIO_PROCESS, plotter._process.pid or 0)
+    assert theirs == min(ours + NICENESS, 19)
+    assert os.getpriority(os.PRIO_PROCESS, 0) == ours
