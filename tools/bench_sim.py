@@ -124,6 +124,14 @@ class GoalWalk:
         return dict(self.goals)
 
 
+DEFAULT_STEP_DEG = 1.0
+"""Largest goal change per learned joint and sample, degrees."""
+DEFAULT_POLL_MS = 20.0
+"""Simulated time between the polls of loop (a), milliseconds."""
+DEFAULT_TORQUE_LIMIT = 800
+"""Torque Limit register (0-1023) of loops (a) and (b)."""
+
+
 def timed(samples: int, one: Callable[[], None]) -> tuple[float, float]:
     """(samples/s, seconds) for ``samples`` calls of ``one``."""
     start = time.perf_counter()
@@ -260,15 +268,20 @@ def bench_kinematic(specs: list[JointSpec], samples: int, step_deg: float) -> tu
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--samples", type=int, default=2000)
-    parser.add_argument("--step-deg", type=float, default=1.0, help="max goal change per joint")
     parser.add_argument(
-        "--poll-ms", type=float, default=20.0, help="simulated time between polls in loop (a)"
+        "--step-deg", type=float, default=DEFAULT_STEP_DEG, help="max goal change per joint"
+    )
+    parser.add_argument(
+        "--poll-ms",
+        type=float,
+        default=DEFAULT_POLL_MS,
+        help="simulated time between polls in loop (a)",
     )
     parser.add_argument(
         "--torque-limit",
         type=int,
-        default=800,
-        help="Torque Limit (0-1023) of loop (b); (a) uses the robot config's",
+        default=DEFAULT_TORQUE_LIMIT,
+        help="Torque Limit (0-1023) of loops (a) and (b)",
     )
     args = parser.parse_args(argv)
     specs = load_nicu()
