@@ -411,7 +411,7 @@ class Arm:
             joints = present
             for waypoint in waypoints:
                 self._send_goal(waypoint)
-                travel = float(np.max(np.abs(waypoint - joints) / self._speed_caps))
+                travel = float((np.abs(waypoint - joints) / self._speed_caps).max())
                 joints = self._settle(timeout, self.policy.watchdog(), travel)
         except WatchdogError as error:
             self._stop(cut_torque=error.torque_cut)

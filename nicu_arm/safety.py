@@ -99,14 +99,14 @@ class SafetyPolicy:
 
         For the learner's exploration only; a user's command goes through :meth:`check_limits`.
         """
-        if not np.all(np.isfinite(target)):
+        if not np.isfinite(target).all():
             raise SafetyLimitError(f"target has non-finite joint angles: {target}")
-        clipped = np.clip(target, self.limits[:, 0], self.limits[:, 1])
+        clipped = target.clip(self.limits[:, 0], self.limits[:, 1])
         return clipped, clipped != target
 
     def clip(self, joints: np.ndarray) -> np.ndarray:
         """``joints`` moved into the limits (the nearest point inside them)."""
-        return np.clip(joints, self.limits[:, 0], self.limits[:, 1])
+        return joints.clip(self.limits[:, 0], self.limits[:, 1])
 
     def waypoints(self, present: np.ndarray, target: np.ndarray) -> list[np.ndarray]:
         """Configurations from ``present`` (excluded) to ``target`` (included, inside the
@@ -117,7 +117,8 @@ class SafetyPolicy:
         at the nearest limit first; that entry is the one step the clamp cannot bound.
         """
         start = self.clip(present)
-        if not np.array_equal(start, present):
+        inside = bool((start == present).all())
+        if not inside:
             _log.info(
                 "joints start outside their limits (%s): the move enters them at the limit",
                 ", ".join(
@@ -126,8 +127,8 @@ class SafetyPolicy:
                     if a != b
                 ),
             )
-        entry = [] if np.array_equal(start, present) else [start]
-        largest = float(np.max(np.abs(target - start))) if len(target) else 0.0
+        entry = [] if inside else [start]
+        largest = float(np.abs(target - start).max()) if len(target) else 0.0
         count = max(1, math.ceil(largest / self.max_step - 1e-12))
         return entry + [start + (target - start) * (k / count) for k in range(1, count + 1)]
 

@@ -89,7 +89,7 @@ class GuardedArm:
 
     def move(self, q: np.ndarray) -> Sample | None:
         """Move to ``q`` clipped to the ranges; the sample, or ``None`` if measuring failed."""
-        q = np.clip(np.asarray(q, dtype=float), self.joint_ranges[:, 0], self.joint_ranges[:, 1])
+        q = np.asarray(q, dtype=float).clip(self.joint_ranges[:, 0], self.joint_ranges[:, 1])
         try:
             position = np.asarray(self.arm.move(q), dtype=float)
         except PROJECT_ERRORS as error:

@@ -203,9 +203,9 @@ class DefaultMethod(Method):
             f = min(1.0, self.line_k / self.line_n)
             goal = self.line_start + f * (self.line_end - self.line_start)
             wanted = self._command(goal) + self.noise
-        delta = np.clip(wanted - self.prev_unit, -self.unit_step, self.unit_step)
-        unit = np.clip(self.prev_unit + delta, 0.0, 1.0)
-        arrived = bool(np.all(np.abs(wanted - self.prev_unit) <= self.unit_step))
+        delta = (wanted - self.prev_unit).clip(-self.unit_step, self.unit_step)
+        unit = (self.prev_unit + delta).clip(0.0, 1.0)
+        arrived = bool((np.abs(wanted - self.prev_unit) <= self.unit_step).all())
         previous, self.prev_unit = self.prev_unit, unit
         done = arrived if self.motor_path else self.line_k >= self.line_n
         if done or self.line_k >= self.hyper["max_path_steps"]:
