@@ -1,14 +1,14 @@
 """The whole ``nicu-arm babble`` against the bare protocol loop, alternated, round by round.
 
-This 2-core virtual machine's speed drifts by a third over hours, and a babble (two processes:
-the arm and the update worker) drifts more than a one-process benchmark, so a babble's samples/s
-alone says little about the code. Each round runs ``tools/bench_sim``'s protocol loop (a) in
-this process (the simulated NICU's SYNC_WRITE and BULK_READs, no safety, no learner), then the
-README's main job as a user runs it: ``python -m nicu_arm babble --samples N`` in a fresh process
-from the repository root, timed from start to exit. The ratio of the two rates is the share of the
-protocol loop's speed that the whole babble keeps. The simulated arm is calibrated before the
-first round (in a temporary ``NICU_ARM_HOME``), so no round includes that. Run from the repository
-root:
+This 2-core virtual machine's speed drifts by a third over hours, and a babble (two processes: the
+arm and the update worker) drifts more than a one-process benchmark, so a babble's samples/s alone
+says little about the code. Each round runs ``tools/bench_sim``'s protocol loop (a) in this process
+(the simulated NICU's SYNC_WRITE and BULK_READs, no safety, no learner), then the README's main job
+as a user runs it: ``python -m nicu_arm babble --samples N`` in a fresh process
+(``tools/bench_robots``' runner), timed from start to exit. The ratio of the two rates is the share
+of the protocol loop's speed that the whole babble keeps. The simulated arm is calibrated before
+the first round (in a temporary ``NICU_ARM_HOME``), so no round includes that. Run from the
+repository root:
 
     python -m tools.bench_babble [--rounds 5] [--samples 10000] [--loop-samples 2000]
 """
@@ -16,15 +16,13 @@ root:
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import statistics
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
+from tools.bench_robots import babble
 from tools.bench_sim import (
     DEFAULT_POLL_MS,
     DEFAULT_STEP_DEG,
@@ -33,27 +31,14 @@ from tools.bench_sim import (
     load_nicu,
 )
 
-ROOT = Path(__file__).resolve().parents[1]
-"""The repository root: the babble runs from here, so it runs this tree's code."""
 
-
-def babble(samples: int, home: Path, out: Path) -> tuple[float, dict[str, float]]:
+def _timed_babble(samples: int, home: Path, out: Path) -> tuple[float, dict[str, float]]:
     """Wall-clock seconds of one ``nicu-arm babble`` of ``samples`` samples on the simulated NICU
     (its data under ``home``, its run in ``out``), and its final mean test errors in mm."""
-    command = [sys.executable, "-m", "nicu_arm", "babble", "--samples", str(samples)]
-    command += ["--out", str(out), "--progress", "none"]
-    start = time.perf_counter()
-    subprocess.run(
-        command,
-        cwd=ROOT,
-        env={**os.environ, "NICU_ARM_HOME": str(home)},
-        check=True,
-        stdout=subprocess.DEVNULL,
-    )
-    seconds = time.perf_counter() - start
-    summary = json.loads((out / "run.json").read_text())
-    errors = {name: stats["mean"] for name, stats in summary["last_evaluation"].items()}
-    return seconds, errors
+    result = babble("nicu", samples, 0, out, {**os.environ, "NICU_ARM_HOME": str(home)})
+    if result["exit"] != 0:
+        raise RuntimeError(f"nicu-arm babble failed: {result['error'][0]}")
+    return result["wall_s"], result["errors"]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -69,12 +54,12 @@ def main(argv: list[str] | None = None) -> int:
     babbles: list[float] = []
     with tempfile.TemporaryDirectory() as scratch:
         home = Path(scratch) / "home"
-        babble(2, home, Path(scratch) / "calibrating")  # calibrates the simulated arm
+        _timed_babble(2, home, Path(scratch) / "calibrating")  # calibrates the simulated arm
         for number in range(1, args.rounds + 1):
             loop, _ = bench_protocol_loop(
                 specs, args.loop_samples, DEFAULT_STEP_DEG, DEFAULT_TORQUE_LIMIT, DEFAULT_POLL_MS
             )
-            seconds, errors = babble(args.samples, home, Path(scratch) / f"run{number}")
+            seconds, errors = _timed_babble(args.samples, home, Path(scratch) / f"run{number}")
             rate = args.samples / seconds
             loops.append(loop)
             babbles.append(rate)
