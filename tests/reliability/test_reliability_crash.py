@@ -20,7 +20,7 @@ from nicu_arm.learning.storage import read_npz
 
 pytestmark = pytest.mark.slow  # subprocesses
 
-TARGET = 600  # long enough that each kill lands before the run ends
+TARGET = 1200  # each kill lands after at most 3 checkpoints and 0.1 s: well before the end
 EVERY = 30
 KILLS = 3
 
@@ -69,13 +69,16 @@ def test_sigkill_at_random_moments_then_resume_finishes_the_run(tmp_path: Path) 
             command, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
         )
         if kills < KILLS:
+            # A kill lands at a random moment after one to three new checkpoints, by samples
+            # rather than by time, so that a fast machine does not finish the run first.
+            threshold = (start or 0) + EVERY * rng.randint(1, 3)
             deadline = time.monotonic() + 60
             while process.poll() is None and time.monotonic() < deadline:
                 now = checkpoint_samples(out)
-                if now is not None and now > (start or 0):
-                    break  # progress made: kill at a random moment from here
-                time.sleep(0.05)
-            time.sleep(rng.uniform(0.0, 0.6))
+                if now is not None and now >= threshold:
+                    break
+                time.sleep(0.01)
+            time.sleep(rng.uniform(0.0, 0.1))
             process.send_signal(signal.SIGKILL)
             _, stderr = process.communicate(timeout=30)
             if process.returncode == -signal.SIGKILL:
