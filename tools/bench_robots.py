@@ -44,14 +44,22 @@ def goals_from_ranges(robot_name: str, n: int, seed: int) -> np.ndarray:
     return np.asarray(ground_truth(robot)(q))
 
 
-def _run(args: list[str], env: dict[str, str]) -> tuple[subprocess.CompletedProcess[str], float]:
+def _run(
+    args: list[str], env: dict[str, str], tree: Path | None = None
+) -> tuple[subprocess.CompletedProcess[str], float]:
     start = time.perf_counter()
-    done = subprocess.run(CLI + args, env=env, capture_output=True, text=True, check=False)
+    done = subprocess.run(
+        CLI + args, env=env, cwd=tree, capture_output=True, text=True, check=False
+    )
     return done, time.perf_counter() - start
 
 
-def babble(robot: str, samples: int, seed: int, out: Path, env: dict[str, str]) -> dict[str, Any]:
-    """One `babble` run from scratch; its run.json figures and the wall time (s)."""
+def babble(
+    robot: str, samples: int, seed: int, out: Path, env: dict[str, str], tree: Path | None = None
+) -> dict[str, Any]:
+    """One `babble` run from scratch; its run.json figures and the wall time (s). ``tree``: a
+    checkout of this repository whose code runs instead (``python -m`` puts the working
+    directory first on the module path); None runs the code this process imports."""
     if out.exists():
         shutil.rmtree(out)
     done, wall = _run(
@@ -67,6 +75,7 @@ def babble(robot: str, samples: int, seed: int, out: Path, env: dict[str, str]) 
             str(out),
         ],
         env,
+        tree,
     )
     result: dict[str, Any] = {"exit": done.returncode, "wall_s": wall}
     if done.returncode != 0:
