@@ -6,39 +6,52 @@ seconds of wall-clock time, the babbling loop (``BabblingRun.run_to``), ``Arm.mo
 it the state polls (``Arm._read_state``) and goal writes (``Arm._send_goal``), PyBullet's steps
 (``stepSimulation``: simulated motion, wherever the bus catches up), and the waits for the update
 worker; it counts the physics steps and polls. The timers themselves cost a little (about 1 µs a
-call). Run from the repository root:
+call). A part the code does not have (older code had no update worker) is reported as absent.
 
-    python -m tools.profile_babble [babble options, e.g. --samples 3000 --robot suralp]
+``--tree TREE`` times the code of another checkout, for example the commit before a change
+(``git worktree add ../before COMMIT``): this script runs again in a fresh process whose
+``hal`` and ``nicu_arm`` come from ``TREE``. Run from the repository root:
+
+    python -m tools.profile_babble [--tree TREE] [babble options, e.g. --samples 3000]
 """
 
 from __future__ import annotations
 
 import functools
+import importlib
+import os
+import subprocess
 import sys
 import tempfile
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Any
 
-import hal.virtual.physics as physics
-from nicu_arm.arm import Arm
-from nicu_arm.cli import main
-from nicu_arm.learning.run import BabblingRun
-from nicu_arm.learning.update_worker import UpdateWorker
-
-_TIMED: list[tuple[str, Any, str]] = [
-    ("babbling loop", BabblingRun, "run_to"),
-    ("Arm.move", Arm, "move"),
-    ("  state polls", Arm, "_read_state"),
-    ("  goal writes", Arm, "_send_goal"),
-    ("waiting for the update worker", UpdateWorker, "wait"),
+#: (label, module, attribute holding the function, function name); the last one is PyBullet's.
+_TIMED: list[tuple[str, str, str, str]] = [
+    ("babbling loop", "nicu_arm.learning.run", "BabblingRun", "run_to"),
+    ("Arm.move", "nicu_arm.arm", "Arm", "move"),
+    ("  state polls", "nicu_arm.arm", "Arm", "_read_state"),
+    ("  goal writes", "nicu_arm.arm", "Arm", "_send_goal"),
+    ("waiting for the update worker", "nicu_arm.learning.update_worker", "UpdateWorker", "wait"),
+    ("PyBullet steps", "hal.virtual.physics", "p", "stepSimulation"),
 ]
 
 
+def _owner(module: str, attribute: str) -> Any | None:
+    """The object holding a timed function, or None if the code being timed has no such part."""
+    try:
+        return getattr(importlib.import_module(module), attribute, None)
+    except ModuleNotFoundError:
+        return None
+
+
 @contextmanager
-def _timers(seconds: dict[str, float], calls: dict[str, int]) -> Iterator[None]:
-    """Wrap the parts of :data:`_TIMED` and PyBullet's step with timers, restore them after."""
+def _timers(seconds: dict[str, float], calls: dict[str, int]) -> Iterator[set[str]]:
+    """Wrap the parts of :data:`_TIMED` that the code has with timers, restore them after; yields
+    the labels of the parts it does not have."""
 
     def timed(label: str, function: Callable[..., Any]) -> Callable[..., Any]:
         @functools.wraps(function)
@@ -52,34 +65,55 @@ def _timers(seconds: dict[str, float], calls: dict[str, int]) -> Iterator[None]:
 
         return wrapper
 
-    originals = [(owner, name, getattr(owner, name)) for _, owner, name in _TIMED]
-    step = physics.p.stepSimulation
+    originals: list[tuple[Any, str, Any]] = []
+    absent: set[str] = set()
     try:
-        for (label, owner, name), (_, _, function) in zip(_TIMED, originals, strict=True):
-            setattr(owner, name, timed(label, function))
-        physics.p.stepSimulation = timed("PyBullet steps", step)
-        yield
+        for label, module, attribute, name in _TIMED:
+            owner = _owner(module, attribute)
+            if owner is None or not hasattr(owner, name):
+                absent.add(label)
+                continue
+            originals.append((owner, name, getattr(owner, name)))
+            setattr(owner, name, timed(label, getattr(owner, name)))
+        yield absent
     finally:
         for owner, name, function in originals:
             setattr(owner, name, function)
-        physics.p.stepSimulation = step
+
+
+def _run_in_tree(tree: Path, argv: list[str]) -> int:
+    """Run this script on checkout ``tree``'s code in a fresh process; its exit code."""
+    if not (tree / "nicu_arm").is_dir():
+        raise SystemExit(f"--tree {tree}: not a checkout of nicu-arm (no nicu_arm/ in it)")
+    env = {**os.environ, "PYTHONPATH": str(tree.resolve())}
+    return subprocess.run([sys.executable, __file__, *argv], cwd=tree, env=env).returncode
 
 
 def run(argv: list[str]) -> int:
     """Babble with ``argv`` under the timers and print where the time went."""
+    if "--tree" in argv:
+        at = argv.index("--tree")
+        if at + 1 == len(argv):
+            raise SystemExit("--tree needs the path of a checkout, e.g. --tree ../before")
+        return _run_in_tree(Path(argv[at + 1]), argv[:at] + argv[at + 2 :])
+    from nicu_arm.cli import main
+
     seconds: dict[str, float] = {}
     calls: dict[str, int] = {}
     with tempfile.TemporaryDirectory() as scratch:
         if "--out" not in argv:
             argv = [*argv, "--out", f"{scratch}/run"]
         start = time.perf_counter()
-        with _timers(seconds, calls):
+        with _timers(seconds, calls) as absent:
             code = main(["babble", "--progress", "none", *argv])
         total = time.perf_counter() - start
     print(f"\nwall-clock seconds (timers included), babble {' '.join(argv)}:")
     print(f"  {'whole command':32s} {total:7.2f}")
-    for label in [entry[0] for entry in _TIMED] + ["PyBullet steps"]:
-        print(f"  {label:32s} {seconds.get(label, 0.0):7.2f}   ({calls.get(label, 0):,} calls)")
+    for label, *_ in _TIMED:
+        if label in absent:
+            print(f"  {label:32s}  absent in this code")
+        else:
+            print(f"  {label:32s} {seconds.get(label, 0.0):7.2f}   ({calls.get(label, 0):,} calls)")
     outside = total - seconds.get("babbling loop", 0.0)
     print(f"  {'before and after the loop':32s} {outside:7.2f}")
     return code

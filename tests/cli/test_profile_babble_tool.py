@@ -30,3 +30,37 @@ def test_a_short_babble_reports_where_its_time_went(
     assert int(steps.group(2).replace(",", "")) > 30 and float(steps.group(1)) > 0
     assert Arm.move is move  # the timers are gone again
     assert (tmp_path / "run" / "weights.npz").is_file()
+
+
+def test_another_checkout_is_timed_in_a_fresh_process_on_its_own_code(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capfd: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.setenv("NICU_ARM_HOME", str(tmp_path))
+    monkeypatch.syspath_prepend(str(ROOT))
+    profile_babble = importlib.import_module("tools.profile_babble")
+    argv = ["--tree", str(ROOT), "--samples", "30", "--out", str(tmp_path / "run")]
+    assert profile_babble.run(argv) == 0
+    report = capfd.readouterr().out
+    assert re.search(r"Arm\.move +[\d.]+ +\([\d,]+ calls\)", report), report
+    assert (tmp_path / "run" / "weights.npz").is_file()
+
+
+def test_a_tree_that_is_not_a_checkout_is_named(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.syspath_prepend(str(ROOT))
+    profile_babble = importlib.import_module("tools.profile_babble")
+    with pytest.raises(SystemExit, match=f"--tree {tmp_path}: not a checkout"):
+        profile_babble.run(["--tree", str(tmp_path), "--samples", "30"])
+
+
+def test_a_part_the_code_lacks_is_reported_absent(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.setenv("NICU_ARM_HOME", str(tmp_path))
+    monkeypatch.syspath_prepend(str(ROOT))
+    profile_babble = importlib.import_module("tools.profile_babble")
+    missing = ("older code's part", "nicu_arm.no_such_module", "Thing", "method")
+    monkeypatch.setattr(profile_babble, "_TIMED", [*profile_babble._TIMED, missing])
+    assert profile_babble.run(["--samples", "30", "--out", str(tmp_path / "run")]) == 0
+    assert re.search(r"older code's part +absent in this code", capsys.readouterr().out)
