@@ -2,10 +2,12 @@
 
 Runs ``nicu-arm babble`` in this process with the given arguments (default: the README's
 10,000-sample run on the simulated NICU, its output in a temporary directory) and times, in
-seconds of wall-clock time, the babbling loop (``BabblingRun.run_to``), ``Arm.move`` and inside
-it the state polls (``Arm._read_state``) and goal writes (``Arm._send_goal``), PyBullet's steps
-(``stepSimulation``: simulated motion, wherever the bus catches up), and the waits for the update
-worker; it counts the physics steps and polls. The timers themselves cost a little (about 1 µs a
+seconds of wall-clock time, the babbling loop (``BabblingRun.run_to``) and inside it
+``Arm.move`` (with its state polls, ``Arm._read_state``, and goal writes, ``Arm._send_goal``),
+the method's learning from each sample in this process (``DefaultMethod._learn``, with its waits
+for the update worker), the test-set evaluations and the checkpoints; and PyBullet's steps
+(``stepSimulation``: simulated motion, wherever the bus catches up). It counts the calls: the
+physics steps, polls and moves. The timers themselves cost a little (about 1 µs a
 call). A part the code does not have (older code had no update worker) is reported as absent.
 
 ``--tree TREE`` times the code of another checkout, for example the commit before a change
@@ -32,10 +34,18 @@ from typing import Any
 #: (label, module, attribute holding the function, function name); the last one is PyBullet's.
 _TIMED: list[tuple[str, str, str, str]] = [
     ("babbling loop", "nicu_arm.learning.run", "BabblingRun", "run_to"),
-    ("Arm.move", "nicu_arm.arm", "Arm", "move"),
-    ("  state polls", "nicu_arm.arm", "Arm", "_read_state"),
-    ("  goal writes", "nicu_arm.arm", "Arm", "_send_goal"),
-    ("waiting for the update worker", "nicu_arm.learning.update_worker", "UpdateWorker", "wait"),
+    ("  Arm.move", "nicu_arm.arm", "Arm", "move"),
+    ("    state polls", "nicu_arm.arm", "Arm", "_read_state"),
+    ("    goal writes", "nicu_arm.arm", "Arm", "_send_goal"),
+    ("  learning from each sample", "nicu_arm.learning.methods.default", "DefaultMethod", "_learn"),
+    (
+        "    waiting for the update worker",
+        "nicu_arm.learning.update_worker",
+        "UpdateWorker",
+        "wait",
+    ),
+    ("  test-set evaluations", "nicu_arm.learning.run", "BabblingRun", "evaluate"),
+    ("  checkpoints", "nicu_arm.learning.run", "BabblingRun", "save_checkpoint"),
     ("PyBullet steps", "hal.virtual.physics", "p", "stepSimulation"),
 ]
 
@@ -108,14 +118,14 @@ def run(argv: list[str]) -> int:
             code = main(["babble", "--progress", "none", *argv])
         total = time.perf_counter() - start
     print(f"\nwall-clock seconds (timers included), babble {' '.join(argv)}:")
-    print(f"  {'whole command':32s} {total:7.2f}")
+    print(f"  {'whole command':34s} {total:7.2f}")
     for label, *_ in _TIMED:
         if label in absent:
-            print(f"  {label:32s}  absent in this code")
+            print(f"  {label:34s}  absent in this code")
         else:
-            print(f"  {label:32s} {seconds.get(label, 0.0):7.2f}   ({calls.get(label, 0):,} calls)")
+            print(f"  {label:34s} {seconds.get(label, 0.0):7.2f}   ({calls.get(label, 0):,} calls)")
     outside = total - seconds.get("babbling loop", 0.0)
-    print(f"  {'before and after the loop':32s} {outside:7.2f}")
+    print(f"  {'before and after the loop':34s} {outside:7.2f}")
     return code
 
 
