@@ -31,7 +31,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-#: (label, module, attribute holding the function, function name); the last one is PyBullet's.
+#: (label, module, attribute holding the function, function name).
 _TIMED: list[tuple[str, str, str, str]] = [
     ("babbling loop", "nicu_arm.learning.run", "BabblingRun", "run_to"),
     ("  Arm.move", "nicu_arm.arm", "Arm", "move"),
@@ -50,12 +50,16 @@ _TIMED: list[tuple[str, str, str, str]] = [
 ]
 
 
-def _owner(module: str, attribute: str) -> Any | None:
-    """The object holding a timed function, or None if the code being timed has no such part."""
+def _owner(module: str, attribute: str, name: str) -> Any | None:
+    """The object holding function ``name``, or None if the code being timed has no such part
+    (no such module, attribute or function)."""
     try:
-        return getattr(importlib.import_module(module), attribute, None)
-    except ModuleNotFoundError:
+        owner = getattr(importlib.import_module(module), attribute, None)
+    except ModuleNotFoundError as error:
+        if error.name is None or not (module + ".").startswith(error.name + "."):
+            raise  # the module is there, but something it imports is missing
         return None
+    return owner if hasattr(owner, name) else None
 
 
 @contextmanager
@@ -79,12 +83,13 @@ def _timers(seconds: dict[str, float], calls: dict[str, int]) -> Iterator[set[st
     absent: set[str] = set()
     try:
         for label, module, attribute, name in _TIMED:
-            owner = _owner(module, attribute)
-            if owner is None or not hasattr(owner, name):
+            owner = _owner(module, attribute, name)
+            if owner is None:
                 absent.add(label)
                 continue
-            originals.append((owner, name, getattr(owner, name)))
-            setattr(owner, name, timed(label, getattr(owner, name)))
+            function = getattr(owner, name)
+            originals.append((owner, name, function))
+            setattr(owner, name, timed(label, function))
         yield absent
     finally:
         for owner, name, function in originals:

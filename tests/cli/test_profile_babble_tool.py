@@ -6,6 +6,7 @@ from __future__ import annotations
 import importlib
 import re
 from pathlib import Path
+from types import ModuleType
 
 import pytest
 
@@ -14,12 +15,18 @@ from nicu_arm.arm import Arm
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def test_a_short_babble_reports_where_its_time_went(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
-) -> None:
+@pytest.fixture
+def profile_babble(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> ModuleType:
+    """The tool's module, imported from the repository root as a fresh clone has it, with
+    ``NICU_ARM_HOME`` in ``tmp_path``."""
     monkeypatch.setenv("NICU_ARM_HOME", str(tmp_path))
     monkeypatch.syspath_prepend(str(ROOT))  # tools/ runs from the repository root
-    profile_babble = importlib.import_module("tools.profile_babble")
+    return importlib.import_module("tools.profile_babble")
+
+
+def test_a_short_babble_reports_where_its_time_went(
+    profile_babble: ModuleType, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     move = Arm.move
     assert profile_babble.run(["--samples", "30", "--out", str(tmp_path / "run")]) == 0
     report = capsys.readouterr().out
@@ -33,11 +40,8 @@ def test_a_short_babble_reports_where_its_time_went(
 
 
 def test_another_checkout_is_timed_in_a_fresh_process_on_its_own_code(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capfd: pytest.CaptureFixture[str]
+    profile_babble: ModuleType, tmp_path: Path, capfd: pytest.CaptureFixture[str]
 ) -> None:
-    monkeypatch.setenv("NICU_ARM_HOME", str(tmp_path))
-    monkeypatch.syspath_prepend(str(ROOT))
-    profile_babble = importlib.import_module("tools.profile_babble")
     argv = ["--tree", str(ROOT), "--samples", "30", "--out", str(tmp_path / "run")]
     assert profile_babble.run(argv) == 0
     report = capfd.readouterr().out
@@ -45,21 +49,17 @@ def test_another_checkout_is_timed_in_a_fresh_process_on_its_own_code(
     assert (tmp_path / "run" / "weights.npz").is_file()
 
 
-def test_a_tree_that_is_not_a_checkout_is_named(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    monkeypatch.syspath_prepend(str(ROOT))
-    profile_babble = importlib.import_module("tools.profile_babble")
+def test_a_tree_that_is_not_a_checkout_is_named(profile_babble: ModuleType, tmp_path: Path) -> None:
     with pytest.raises(SystemExit, match=f"--tree {tmp_path}: not a checkout"):
         profile_babble.run(["--tree", str(tmp_path), "--samples", "30"])
 
 
 def test_a_part_the_code_lacks_is_reported_absent(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+    profile_babble: ModuleType,
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
 ) -> None:
-    monkeypatch.setenv("NICU_ARM_HOME", str(tmp_path))
-    monkeypatch.syspath_prepend(str(ROOT))
-    profile_babble = importlib.import_module("tools.profile_babble")
     missing = ("older code's part", "nicu_arm.no_such_module", "Thing", "method")
     monkeypatch.setattr(profile_babble, "_TIMED", [*profile_babble._TIMED, missing])
     assert profile_babble.run(["--samples", "30", "--out", str(tmp_path / "run")]) == 0
