@@ -2,4 +2,4 @@
 
 __version__ = "0.1.0"
 
-import nicu_arm.sim_port  # noqa: F401 (registers the sim: port scheme with hal.ports)
+import nicu_arm.simulator.scheme  # noqa: F401 (registers the sim: port scheme with hal.ports)

@@ -38,10 +38,10 @@ from nicu_arm.paths import calibration_path
 from nicu_arm.robot_config import RobotConfig
 from nicu_arm.safety import SafetyPolicy
 from nicu_arm.sensing import HandSensor, KinematicHandSensor, WorldHandSensor
-from nicu_arm.sim_port import is_sim_port
+from nicu_arm.simulator import is_sim_port
 
 if TYPE_CHECKING:
-    from nicu_arm.virtual_hardware import VirtualHardware
+    from nicu_arm.simulator import VirtualHardware
 
 __all__ = [
     "SENSORS",
@@ -80,7 +80,7 @@ SENSORS: tuple[SensorName, ...] = ("world", "kinematic", "camera")
 
 def sim_calibration(robot: RobotConfig, hardware: VirtualHardware, bus: Bus) -> Calibration:
     """Calibrate the simulated arm unattended (the simulated person moves the limp joints)."""
-    from nicu_arm.simulated_person import SimulatedPerson
+    from nicu_arm.simulator import SimulatedPerson
 
     person = SimulatedPerson(robot, hardware.pybullet_world())
     return calibrate(robot, bus, person, backend="sim")
@@ -188,9 +188,12 @@ class SimBackend(Backend):
         if kind == "world":
             return WorldHandSensor(self.hardware)
         if kind == "camera":
-            from nicu_arm.vision.sim_camera import sim_camera_sensor  # OpenCV, only when seeing
+            from nicu_arm.vision.sim_camera import (  # OpenCV, only when seeing
+                camera_rig,
+                sim_camera_sensor,
+            )
 
-            return sim_camera_sensor(self.robot, self.hardware.camera())
+            return sim_camera_sensor(self.robot, camera_rig(self.hardware))
         return super().hand_sensor(kind)
 
     def calibration(self, bus: Bus, file: Path | None) -> tuple[Calibration, Path]:
@@ -209,7 +212,7 @@ def backend_for(robot: RobotConfig, bus: Bus) -> Backend:
     """The backend of the port ``bus`` runs on: the simulator of a ``sim:`` port, else serial."""
     if not is_sim_port(bus.port_name):
         return SerialBackend(robot)
-    from nicu_arm.virtual_hardware import SimPort  # the emulator, only when simulating
+    from nicu_arm.simulator import SimPort  # the emulator, only when simulating
 
     port = bus.port
     assert isinstance(port, SimPort)

@@ -23,6 +23,7 @@ from nicu_arm.robot_config import RobotConfig
 
 __all__ = [
     "MOVABLE_JOINT_TYPES",
+    "HandKinematics",
     "Kinematics",
     "axis_rotations",
     "origin_transform",
@@ -263,3 +264,20 @@ class Kinematics:
     def forward(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
         """Tip position in the base link frame, metres: (3,) for q (n,), (N, 3) for q (N, n)."""
         return self.forward_frames(q)[..., :3, 3]
+
+
+class HandKinematics:
+    """The hand's position from all of a robot's config joints (radians, robot config order).
+
+    Config joints off the chain from the base to the hand (a gripper, say) do not move it.
+    """
+
+    def __init__(self, robot: RobotConfig) -> None:
+        chain = Kinematics.from_robot(robot).chain_joint_names
+        names = [j.urdf_joint for j in robot.joints]
+        self._columns = [names.index(name) for name in chain]
+        self._kinematics = Kinematics.from_robot(robot, chain)
+
+    def hand_position(self, joints: np.ndarray) -> np.ndarray:
+        """The hand link's origin in the base frame (metres) at ``joints`` (shape (n_config,))."""
+        return np.asarray(self._kinematics.forward(joints[self._columns]), dtype=float)

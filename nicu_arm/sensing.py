@@ -12,8 +12,7 @@ from typing import Protocol
 
 import numpy as np
 
-from nicu_arm.kinematics import Kinematics
-from nicu_arm.robot_config import RobotConfig
+from nicu_arm.kinematics import HandKinematics
 
 __all__ = ["HandSensor", "KinematicHandSensor", "TruthSource", "WorldHandSensor"]
 
@@ -24,18 +23,9 @@ class HandSensor(Protocol):
     def hand_position(self, joints: np.ndarray) -> np.ndarray: ...
 
 
-class KinematicHandSensor:
-    """Hand position by forward kinematics of the measured joints."""
-
-    def __init__(self, robot: RobotConfig) -> None:
-        chain = Kinematics.from_robot(robot).chain_joint_names
-        names = [j.urdf_joint for j in robot.joints]
-        self._columns = [names.index(name) for name in chain]
-        self._kinematics = Kinematics.from_robot(robot, chain)
-
-    def hand_position(self, joints: np.ndarray) -> np.ndarray:
-        """Forward kinematics of the joints (radians, robot config order) that move the hand."""
-        return np.asarray(self._kinematics.forward(joints[self._columns]), dtype=float)
+class KinematicHandSensor(HandKinematics):
+    """Hand position by forward kinematics of the measured joints (radians, robot config
+    order): :class:`~nicu_arm.kinematics.HandKinematics` as a sensor."""
 
 
 class TruthSource(Protocol):

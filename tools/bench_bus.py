@@ -22,7 +22,7 @@ from hal.bus import Bus
 from hal.control_table import control_table
 from hal.virtual.port import open_virtual_port
 from nicu_arm.robot_config import RobotConfig, load_robot
-from nicu_arm.virtual_hardware import build_kinematic_bus
+from nicu_arm.simulator import build_kinematic_bus
 
 TRANSACTIONS_PER_CYCLE = 2  # one SYNC_WRITE, one BULK_READ
 BITS_PER_BYTE = 10

@@ -33,9 +33,8 @@ from nicu_arm.errors import MarkerNotSeenError
 from nicu_arm.learning import BabblingRun, make_method
 from nicu_arm.learning.arm_adapter import LearnedJoints
 from nicu_arm.robot_config import RobotConfig, load_robot
-from nicu_arm.sim_port import SimSpec
-from nicu_arm.virtual_hardware import create_virtual_hardware
-from nicu_arm.vision.sim_camera import sim_camera_sensor
+from nicu_arm.simulator import SimSpec, create_virtual_hardware
+from nicu_arm.vision.sim_camera import camera_rig, sim_camera_sensor
 
 TARGET_DETECTION = 0.95
 TARGET_MEAN_MM = 3.0
@@ -62,7 +61,7 @@ def bench_sensing(robot: RobotConfig, poses: int, seed: int) -> None:
     assert camera is not None
     hardware = create_virtual_hardware(robot)
     try:
-        sensor = sim_camera_sensor(robot, hardware.camera())
+        sensor = sim_camera_sensor(robot, camera_rig(hardware))
         world = hardware.pybullet_world()
         names = [j.urdf_joint for j in robot.learn_joints]
         ranges = np.array([j.limits for j in robot.learn_joints])

@@ -43,9 +43,8 @@ import numpy as np
 from hal.control_table import ControlTable, control_table
 from hal.units import RPM_TO_RAD_S, TORQUE_FULL_SCALE, radians_to_ticks
 from hal.virtual.joint_model import DriveCommand
-from hal.virtual.physics import PyBulletWorld
-from hal.virtual.pybullet_joint import PyBulletJoint
 from nicu_arm.robot_config import JointConfig, load_robot
+from nicu_arm.simulator import PyBulletJoint, PyBulletWorld
 from urdf import URDF_DIR
 
 THESIS_SAMPLES_PER_S = 7.0
@@ -188,7 +187,7 @@ def bench_protocol_loop(
     from hal.bus import Bus
     from hal.virtual.port import open_virtual_port
     from nicu_arm.robot_config import load_robot
-    from nicu_arm.virtual_hardware import build_virtual_hardware
+    from nicu_arm.simulator import build_virtual_hardware
 
     table = specs[0].table
     ids = [s.servo_id for s in specs]

@@ -46,7 +46,7 @@ _TIMED: list[tuple[str, str, str, str]] = [
     ),
     ("  test-set evaluations", "nicu_arm.learning.run", "BabblingRun", "evaluate"),
     ("  checkpoints", "nicu_arm.learning.run", "BabblingRun", "save_checkpoint"),
-    ("PyBullet steps", "hal.virtual.physics", "p", "stepSimulation"),
+    ("PyBullet steps", "nicu_arm.simulator.world", "p", "stepSimulation"),
 ]
 
 

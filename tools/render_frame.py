@@ -14,9 +14,8 @@ from pathlib import Path
 
 import pybullet as p
 
-from hal.virtual.physics import PyBulletWorld
-from hal.virtual.render import CameraView, render_png
 from nicu_arm.robot_config import load_robot
+from nicu_arm.simulator import CameraView, PyBulletWorld, render_png
 
 AXIS_LENGTH = 0.45  # m
 AXIS_THICKNESS = 0.006  # m

@@ -24,7 +24,7 @@ Timing model (all in simulated seconds, :attr:`VirtualBus.now`):
   executed (so a READ sees the shaft where it is at that moment, and a WRITE changes the drive at
   that moment), at an explicit :meth:`VirtualBus.wait`, before a timed action, when a servo is
   handed out by :meth:`VirtualBus.servo`, and when the World is read or changed from outside
-  (a :class:`~hal.virtual.physics.PyBulletWorld` calls back through ``before_access``). The World
+  (the simulator's PyBullet world calls back through ``before_access``). The World
   steps in whole time steps, so it ends up where eager stepping would have put it; the firmware
   is stepped at packets and waits (its resolution is the client's traffic, as before).
 - :meth:`VirtualBus.call_at` runs an action when the clock reaches a given time; the clock stops

@@ -40,7 +40,7 @@ from nicu_arm.learning.plotter import Plotter, plotter_available
 from nicu_arm.learning.run import CHECKPOINT_FILE, DEFAULT_CHECKPOINT_INTERVAL_S
 from nicu_arm.learning.update_worker import worker_available
 from nicu_arm.paths import runs_dir
-from nicu_arm.sim_port import is_sim_port
+from nicu_arm.simulator import is_sim_port
 
 __all__ = ["format_faults", "register", "run"]
 

@@ -23,10 +23,8 @@ from nicu_arm.cli.options import (
 )
 from nicu_arm.errors import CalibrationError
 from nicu_arm.paths import calibration_path
-from nicu_arm.render import render_pose
 from nicu_arm.robot_config import RobotConfig
-from nicu_arm.sim_port import is_sim_port
-from nicu_arm.simulated_person import SimulatedPerson
+from nicu_arm.simulator import SimulatedPerson, is_sim_port
 
 __all__ = ["TerminalGuide", "register", "run"]
 
@@ -127,6 +125,8 @@ def run(args: argparse.Namespace) -> int:
     robot, port = robot_and_port(args)
     port = world_port(port, args)
     if args.render:
+        from nicu_arm.simulator import render_pose  # PyBullet and matplotlib, only when drawing
+
         render_pose(robot, {j.urdf_joint: 0.0 for j in robot.joints}, args.render)
         print(f"zero pose: {robot.zero_pose} (picture: {args.render})")
     if not is_sim_port(port) and not sys.stdin.isatty():

@@ -21,7 +21,7 @@ from nicu_arm.cli.options import (
 )
 from nicu_arm.errors import CameraError, UsageError
 from nicu_arm.robot_config import RobotConfig
-from nicu_arm.sim_port import is_sim_port
+from nicu_arm.simulator import is_sim_port
 
 __all__ = ["register", "run"]
 
@@ -119,13 +119,13 @@ def _intrinsics(args: argparse.Namespace, robot: RobotConfig, session: Session, 
     from nicu_arm.vision.camera_files import CameraIntrinsicsFile
     from nicu_arm.vision.intrinsics import BOARD, board_corners, fit_intrinsics
     from nicu_arm.vision.placement import placement_postures
-    from nicu_arm.vision.sim_camera import camera_intrinsics
+    from nicu_arm.vision.sim_camera import camera_intrinsics, camera_rig
     from nicu_arm.vision.video import VideoCamera
 
     assert robot.camera is not None
     images: list[np.ndarray] = []
     if args.camera is None:  # the simulator: the arm shows the board to the camera
-        rig = session.simulator.camera()
+        rig = camera_rig(session.simulator)
         rig.hold_board(BOARD)
         for index, posture in enumerate(placement_postures(robot, args.postures, args.seed)):
             _report(f"view {index + 1}/{args.postures}")
@@ -185,7 +185,7 @@ def _placement(args: argparse.Namespace, robot: RobotConfig, session: Session, o
     from nicu_arm.vision.detection import MarkerDetector
     from nicu_arm.vision.placement import measure_placement, placement_postures
     from nicu_arm.vision.sensor import FrameSource
-    from nicu_arm.vision.sim_camera import camera_intrinsics, urdf_camera_pose
+    from nicu_arm.vision.sim_camera import camera_intrinsics, camera_rig, urdf_camera_pose
     from nicu_arm.vision.video import VideoCamera
 
     assert robot.camera is not None
@@ -202,7 +202,7 @@ def _placement(args: argparse.Namespace, robot: RobotConfig, session: Session, o
             rms_px=0.0,
             frames=0,
         )
-        source = session.simulator.camera()
+        source = camera_rig(session.simulator)
     else:
         intrinsics = load_intrinsics(intrinsics_path(robot.name, "serial"))
         camera = VideoCamera(args.camera, intrinsics.width, intrinsics.height)

@@ -17,7 +17,7 @@ from nicu_arm.configure import (
     switch_baudrate,
 )
 from nicu_arm.paths import calibration_path
-from nicu_arm.sim_port import is_sim_port
+from nicu_arm.simulator import is_sim_port
 
 __all__ = ["register", "run"]
 

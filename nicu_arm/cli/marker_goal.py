@@ -18,7 +18,7 @@ import numpy as np
 from nicu_arm.backends import Session
 from nicu_arm.errors import UsageError
 from nicu_arm.robot_config import RobotConfig
-from nicu_arm.sim_port import is_sim_port
+from nicu_arm.simulator import is_sim_port
 
 if TYPE_CHECKING:
     from nicu_arm.vision.markers import MarkerSpec
@@ -94,9 +94,10 @@ def check_marker_arguments(
 def marker_goal(args: argparse.Namespace, session: Session, marker: MarkerSpec) -> np.ndarray:
     """The goal (3,), metres, base frame: the marker's centre moved ``--standoff`` out of it."""
     from nicu_arm.vision.sensor import CameraHandSensor
+    from nicu_arm.vision.sim_camera import camera_rig
 
     if args.target_at is not None:
-        session.simulator.camera().place_marker(marker, np.array(args.target_at, dtype=float))
+        camera_rig(session.simulator).place_marker(marker, np.array(args.target_at, dtype=float))
     sensor = session.arm.sensor
     assert isinstance(sensor, CameraHandSensor)
     pose = sensor.marker_pose(marker)

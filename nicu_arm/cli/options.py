@@ -1,7 +1,7 @@
 """Options every command shares: ``--robot``, and where the servos are: ``--backend``/``--port``.
 
 One port string names the bus in every command (:mod:`hal.ports`): a serial device path, or
-``sim:ROBOT?options`` for the simulator (:mod:`nicu_arm.sim_port`). ``--backend`` is the short
+``sim:ROBOT?options`` for the simulator (:mod:`nicu_arm.simulator.spec`). ``--backend`` is the short
 way to say which: ``sim`` (the default) is ``--port sim:ROBOT``; ``serial`` needs ``--port
 DEVICE``. :func:`robot_and_port` resolves the three options into a robot config and a port.
 """
@@ -16,7 +16,7 @@ from hal.ports import PortAddress, parse_port
 from nicu_arm.backends import SENSORS
 from nicu_arm.errors import UsageError
 from nicu_arm.robot_config import RobotConfig, known_robots, load_robot
-from nicu_arm.sim_port import SIM_SCHEME, SimSpec
+from nicu_arm.simulator import SIM_SCHEME, SimSpec
 
 __all__ = [
     "PORT_FORMS",

@@ -30,7 +30,6 @@ from nicu_arm.errors import PROJECT_ERRORS, GoalFileError, RunStateError, UsageE
 from nicu_arm.learning.job import latest_weights
 from nicu_arm.learning.model import TrainedModel, load_model
 from nicu_arm.reach import Reacher, ReachResult, check_model
-from nicu_arm.render import render_pose
 from nicu_arm.robot_config import RobotConfig
 
 __all__ = ["read_goals", "register", "run"]
@@ -266,6 +265,8 @@ def run(args: argparse.Namespace) -> int:
                     strict=True,
                 )
             )
+            from nicu_arm.simulator import render_pose  # PyBullet and matplotlib, only when drawing
+
             render_pose(robot, angles, args.render, markers=[last.target.tolist()])
             print(f"picture: {args.render}", file=sys.stderr)
     if batch:

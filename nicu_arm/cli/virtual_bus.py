@@ -11,9 +11,8 @@ from types import FrameType
 
 from nicu_arm.cli.options import add_robot_argument, add_world_arguments, sim_spec
 from nicu_arm.errors import UsageError
-from nicu_arm.render import render_world
 from nicu_arm.robot_config import load_robot
-from nicu_arm.sim_port import SimSpec
+from nicu_arm.simulator import SimSpec
 
 __all__ = ["register", "run"]
 
@@ -89,7 +88,7 @@ def _spec(args: argparse.Namespace) -> SimSpec:
 
 def run(args: argparse.Namespace) -> int:
     from hal.virtual.pty_server import PtyServer  # the emulator, only when serving
-    from nicu_arm.virtual_hardware import open_simulator
+    from nicu_arm.simulator import open_simulator
 
     spec = _spec(args)
     robot = load_robot(spec.robot)
@@ -114,6 +113,10 @@ def run(args: argparse.Namespace) -> int:
             )
             stop.wait()
             if args.render is not None:
+                from nicu_arm.simulator import (
+                    render_world,
+                )  # PyBullet and matplotlib, only when drawing
+
                 render_world(hardware.pybullet_world(), args.render)
                 print(f"picture: {args.render}", file=sys.stderr)
     finally:

@@ -94,7 +94,7 @@ def _open_arm(job: Job, stack: ExitStack) -> BabblingArm:
     if job.arm == "sim":
         from nicu_arm.backends import open_session
         from nicu_arm.learning.arm_adapter import LearnedJoints
-        from nicu_arm.sim_port import SimSpec
+        from nicu_arm.simulator import SimSpec
 
         port = SimSpec(job.robot).port_string()
         session = stack.enter_context(open_session(robot, port))

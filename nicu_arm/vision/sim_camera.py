@@ -1,9 +1,9 @@
 """The simulated robot's camera, built from its robot config's ``camera:`` section.
 
 The camera sits on the config's camera link in the simulated world and renders with PyBullet's
-TinyRenderer (:mod:`hal.virtual.camera`); the hand link carries the config's marker, a textured
-quad whose picture is drawn by OpenCV's ArUco module. Targets for ``reach --marker`` are more
-markers placed in the scene. The camera's pose for the sensor comes from the robot's URDF (the
+TinyRenderer (:mod:`nicu_arm.simulator.camera`); the hand link carries the config's marker, a
+textured quad whose picture is drawn by OpenCV's ArUco module. Targets for ``reach --marker`` are
+more markers placed in the scene. The camera's pose for the sensor comes from the robot's URDF (the
 nominal one: a reality gap perturbs the arm, not the head).
 """
 
@@ -12,25 +12,29 @@ from __future__ import annotations
 import shutil
 import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import cv2
 import numpy as np
 
-from hal.virtual.camera import CameraIntrinsics, ImageDegradation, SimulatedCamera
-from hal.virtual.physics import PyBulletWorld
 from nicu_arm.camera_config import CameraConfig
 from nicu_arm.errors import CameraError
 from nicu_arm.kinematics import Kinematics
 from nicu_arm.robot_config import RobotConfig
+from nicu_arm.simulator import CameraIntrinsics, ImageDegradation, PyBulletWorld, SimulatedCamera
 from nicu_arm.vision.detection import MarkerDetector, Regions
 from nicu_arm.vision.intrinsics import BoardSpec
 from nicu_arm.vision.markers import MarkerSpec
 from nicu_arm.vision.sensor import CameraHandSensor, marker_mount, marker_spec
 
+if TYPE_CHECKING:
+    from nicu_arm.simulator import VirtualHardware
+
 __all__ = [
     "SimCameraRig",
     "camera_config",
     "camera_intrinsics",
+    "camera_rig",
     "sim_camera_sensor",
     "urdf_camera_pose",
 ]
@@ -121,6 +125,14 @@ class SimCameraRig:
 
     def close(self) -> None:
         shutil.rmtree(self._scratch, ignore_errors=True)
+
+
+def camera_rig(hardware: VirtualHardware) -> SimCameraRig:
+    """The camera rig of a simulated robot, built the first time it is asked for and closed with
+    the robot."""
+    return hardware.attachment(
+        "camera", lambda: SimCameraRig(hardware.robot, hardware.pybullet_world())
+    )
 
 
 def sim_camera_sensor(robot: RobotConfig, rig: SimCameraRig) -> CameraHandSensor:

@@ -10,11 +10,11 @@ from hal.bus import Bus
 from hal.control_table import control_table
 from hal.virtual import VirtualBus
 from hal.virtual.port import open_virtual_port
-from nicu_arm import virtual_hardware
 from nicu_arm.calibration import load_calibration
 from nicu_arm.cli import main
 from nicu_arm.robot_config import load_robot
-from nicu_arm.virtual_hardware import VirtualHardware, build_kinematic_bus
+from nicu_arm.simulator import hardware as simulator_hardware
+from nicu_arm.simulator.hardware import VirtualHardware, build_kinematic_bus
 
 
 @pytest.fixture(autouse=True)
@@ -70,7 +70,7 @@ def test_configure_sets_position_mode_on_protocol_2(
     client = Bus(open_virtual_port(virtual, robot.bus.baudrate), robot.bus.baudrate, protocol=2.0)
     client.write(12, control_table("XM430-W350"), "operating_mode", 4)
     hardware = VirtualHardware(robot, virtual, virtual.world, robot.urdf_path)
-    monkeypatch.setattr(virtual_hardware, "create_simulator", lambda spec: hardware)
+    monkeypatch.setattr(simulator_hardware, "create_simulator", lambda spec: hardware)
     assert main(["configure", "--robot", "omx", "--port", "sim:omx"]) == 0
     assert virtual.servo(12).register_value("operating_mode") == 3
 
@@ -103,7 +103,7 @@ def test_configure_refuses_and_says_why(
     virtual = prepared_bus(robot_name, register)
     robot = load_robot(robot_name)
     hardware = VirtualHardware(robot, virtual, virtual.world, robot.urdf_path)
-    monkeypatch.setattr(virtual_hardware, "create_simulator", lambda spec: hardware)
+    monkeypatch.setattr(simulator_hardware, "create_simulator", lambda spec: hardware)
     assert main(["configure", "--robot", robot_name, "--port", f"sim:{robot_name}"]) == 1
     error = capsys.readouterr().err
     assert "servo 13 (shoulder_roll)" in error and message in error

@@ -33,7 +33,7 @@ from hal.scan import scan
 from hal.virtual import PtyServer, ScheduledReply, VirtualBus, VirtualServo, checksum
 from hal.virtual.port import VirtualPortHandler
 from nicu_arm.robot_config import load_robot
-from nicu_arm.virtual_hardware import build_kinematic_bus
+from nicu_arm.simulator.hardware import build_kinematic_bus
 
 MX64 = control_table("MX-64")
 MX28 = control_table("MX-28")

@@ -30,7 +30,7 @@ from hal.virtual import PtyServer, ScheduledReply, VirtualBus, VirtualServo
 from hal.virtual.port import VirtualPortHandler
 from hal.wire import HARDWARE_ERROR_STATUS_ADDRESS, StuffingProtocol2PacketHandler
 from nicu_arm.robot_config import load_robot
-from nicu_arm.virtual_hardware import build_kinematic_bus
+from nicu_arm.simulator.hardware import build_kinematic_bus
 
 BAUD = 1_000_000
 MODELS = {1.0: ("MX-64", "MX-28"), 2.0: ("MX-64(2.0)", "MX-28(2.0)")}

@@ -16,8 +16,8 @@ from hal.virtual.port import VirtualPortHandler
 from nicu_arm.cli.options import robot_and_port
 from nicu_arm.errors import UsageError
 from nicu_arm.robot_config import load_robot
-from nicu_arm.sim_port import SimSpec, is_sim_port
-from nicu_arm.virtual_hardware import SimPort, build_kinematic_bus
+from nicu_arm.simulator.hardware import SimPort, build_kinematic_bus
+from nicu_arm.simulator.spec import SimSpec, is_sim_port
 
 
 @pytest.mark.parametrize(

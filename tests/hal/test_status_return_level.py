@@ -13,7 +13,7 @@ from hal.virtual import PtyServer, VirtualBus, VirtualServo
 from hal.virtual.port import open_virtual_port
 from nicu_arm.cli import main
 from nicu_arm.robot_config import load_robot
-from nicu_arm.virtual_hardware import build_kinematic_bus
+from nicu_arm.simulator.hardware import build_kinematic_bus
 
 BAUD = 1_000_000
 

@@ -13,9 +13,9 @@ from hal.errors import ConfigError
 from nicu_arm.backends import open_session
 from nicu_arm.cli import main
 from nicu_arm.kinematics import Kinematics
-from nicu_arm.reality_gap import RealityGap, parse_reality_gap
 from nicu_arm.robot_config import load_robot
-from nicu_arm.world_urdf import write_world_urdf
+from nicu_arm.simulator.reality_gap import RealityGap, parse_reality_gap
+from nicu_arm.simulator.world_urdf import write_world_urdf
 
 
 def test_the_grammar() -> None:

@@ -12,9 +12,9 @@ import pytest
 
 from nicu_arm.kinematics import MOVABLE_JOINT_TYPES, Kinematics
 from nicu_arm.robot_config import RobotConfig, load_robot
-from nicu_arm.sim_port import SimSpec
-from nicu_arm.virtual_hardware import open_simulator
-from nicu_arm.world_urdf import write_world_urdf
+from nicu_arm.simulator.hardware import open_simulator
+from nicu_arm.simulator.spec import SimSpec
+from nicu_arm.simulator.world_urdf import write_world_urdf
 
 
 def test_only_the_servo_joints_stay_movable(tmp_path: Path) -> None:

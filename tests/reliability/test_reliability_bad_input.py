@@ -19,7 +19,7 @@ from nicu_arm.cli import main
 from nicu_arm.learning.model import load_model
 from nicu_arm.learning.storage import write_npz
 from nicu_arm.robot_config import load_robot
-from nicu_arm.virtual_hardware import build_kinematic_bus
+from nicu_arm.simulator.hardware import build_kinematic_bus
 
 
 def one_line_error(capsys: pytest.CaptureFixture[str], code: int, *expected: str) -> str:

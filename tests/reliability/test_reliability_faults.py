@@ -35,7 +35,7 @@ from nicu_arm.learning.environment import GuardedArm
 from nicu_arm.robot_config import RobotConfig, load_robot
 from nicu_arm.safety import SafetyPolicy
 from nicu_arm.sensing import KinematicHandSensor
-from nicu_arm.virtual_hardware import build_kinematic_bus
+from nicu_arm.simulator.hardware import build_kinematic_bus
 
 MX64 = control_table("MX-64")
 TICK = 2 * math.pi / 4096

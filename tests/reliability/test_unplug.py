@@ -15,7 +15,7 @@ import pytest
 from hal.virtual import PtyServer
 from nicu_arm.calibration import nominal_sim_calibration
 from nicu_arm.robot_config import load_robot
-from nicu_arm.virtual_hardware import build_kinematic_bus
+from nicu_arm.simulator.hardware import build_kinematic_bus
 
 pytestmark = pytest.mark.slow  # subprocesses
 

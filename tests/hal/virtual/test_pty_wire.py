@@ -17,7 +17,7 @@ from hal.virtual import PtyServer, VirtualBus, VirtualServo
 from hal.virtual.pty_server import line_speed
 from nicu_arm.cli import main
 from nicu_arm.robot_config import load_robot
-from nicu_arm.virtual_hardware import build_kinematic_bus
+from nicu_arm.simulator.hardware import build_kinematic_bus
 
 ph = PacketHandler(1.0)
 

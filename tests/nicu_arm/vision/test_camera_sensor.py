@@ -12,10 +12,10 @@ import pytest
 from nicu_arm.errors import MarkerNotSeenError
 from nicu_arm.learning.environment import GuardedArm
 from nicu_arm.robot_config import RobotConfig, load_robot
-from nicu_arm.virtual_hardware import VirtualHardware, create_virtual_hardware
+from nicu_arm.simulator.hardware import VirtualHardware, create_virtual_hardware
 from nicu_arm.vision.markers import MarkerSpec
 from nicu_arm.vision.sensor import CameraHandSensor
-from nicu_arm.vision.sim_camera import sim_camera_sensor
+from nicu_arm.vision.sim_camera import camera_rig, sim_camera_sensor
 
 
 def _small_camera(robot: RobotConfig) -> RobotConfig:
@@ -30,7 +30,7 @@ def simulated() -> Iterator[tuple[RobotConfig, VirtualHardware, CameraHandSensor
     robot = _small_camera(load_robot("nicu"))
     hardware = create_virtual_hardware(robot)
     try:
-        yield robot, hardware, sim_camera_sensor(robot, hardware.camera())
+        yield robot, hardware, sim_camera_sensor(robot, camera_rig(hardware))
     finally:
         hardware.close()
 
@@ -75,7 +75,7 @@ def test_a_target_marker_is_found_where_it_was_put(
     _, hardware, sensor = simulated
     target = MarkerSpec("DICT_4X4_50", 3, 0.05)
     placed = np.array([0.2, -0.3, 0.05])
-    hardware.camera().place_marker(target, placed)
+    camera_rig(hardware).place_marker(target, placed)
     pose = sensor.marker_pose(target)
     assert np.linalg.norm(pose[:3, 3] - placed) < 0.005
     to_camera = sensor.camera_pose[:3, 3] - placed

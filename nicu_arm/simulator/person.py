@@ -15,11 +15,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from nicu_arm.calibrate import JointSpan
 from nicu_arm.robot_config import RobotConfig
 
 if TYPE_CHECKING:
-    from hal.virtual.physics import PyBulletWorld
+    from nicu_arm.simulator.world import PyBulletWorld
 
 __all__ = ["SimulatedPerson"]
 
@@ -43,7 +42,6 @@ class SimulatedPerson:
         self._world = world
         self._margin = margin
         self._step = step
-        self.on_sample: Callable[[dict[str, JointSpan]], None] | None = None
 
     def _pose(self, moved: str | None = None, angle: float = 0.0) -> dict[str, float]:
         pose = {j.urdf_joint: 0.0 for j in self._robot.joints}
@@ -54,7 +52,9 @@ class SimulatedPerson:
     def zero_pose(self) -> None:
         self._world.set_joint_angles(self._pose())
 
-    def sweep(self, sample: Callable[[], dict[str, JointSpan]]) -> None:
+    def sweep(self, sample: Callable[[], object]) -> None:
+        """Move each joint through its range, calling ``sample`` (the procedure's reading of
+        the ticks) at every pose."""
         for joint in self._robot.joints:
             stop_low, stop_high = self._world.joint_limits(joint.urdf_joint)
             low = max(stop_low, joint.limits[0] - self._margin)
@@ -62,7 +62,5 @@ class SimulatedPerson:
             count = max(2, math.ceil((high - low) / self._step) + 1)
             for angle in (*np.linspace(0.0, low, count), *np.linspace(low, high, 2 * count), 0.0):
                 self._world.set_joint_angles(self._pose(joint.urdf_joint, float(angle)))
-                spans = sample()
-                if self.on_sample is not None:
-                    self.on_sample(spans)
+                sample()
         self.zero_pose()

@@ -11,10 +11,10 @@ import cv2
 import numpy as np
 import pytest
 
-from hal.virtual.camera import CameraIntrinsics, ImageDegradation, SimulatedCamera
-from hal.virtual.physics import PyBulletWorld
 from nicu_arm.kinematics import Kinematics
 from nicu_arm.robot_config import load_robot
+from nicu_arm.simulator.camera import CameraIntrinsics, ImageDegradation, SimulatedCamera
+from nicu_arm.simulator.world import PyBulletWorld
 
 POSE = {"r_arm_yaw": 0.0, "r_shoulder_pitch": -0.7, "r_shoulder_roll": -0.78, "r_elbow": -0.78}
 

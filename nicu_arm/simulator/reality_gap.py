@@ -12,7 +12,7 @@ Grammar (``--reality-gap SPEC``, or ``gap=SPEC`` in a ``sim:`` port), comma-sepa
   [-D, D] degrees about its axis: the joint reads zero where the URDF's link would be D degrees
   away, which no calibration against the zero pose can see;
 - ``backlash=D``: D degrees of play between every servo's output and its link
-  (:class:`~hal.virtual.pybullet_joint.PyBulletJoint`): the link rests up to D/2 degrees off
+  (:class:`~nicu_arm.simulator.motor.PyBulletJoint`): the link rests up to D/2 degrees off
   what the servo reads, on the side its load pushes it to, and changes side when the load turns;
 - ``seed=N``: the draws' seed (default 0); the same spec always gives the same world.
 

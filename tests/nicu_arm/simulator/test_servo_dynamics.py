@@ -218,7 +218,7 @@ ONE_LINK = """<?xml version="1.0"?>
 
 
 def test_a_pybullet_joint_blocked_by_an_obstacle_overloads(tmp_path: Path) -> None:
-    physics_module = pytest.importorskip("hal.virtual.physics")
+    physics_module = pytest.importorskip("nicu_arm.simulator.world")
     urdf = tmp_path / "one_link.urdf"
     urdf.write_text(ONE_LINK)
     with physics_module.PyBulletWorld(urdf) as world:

@@ -4,7 +4,7 @@
 (``p.DIRECT`` unless ``gui=True``), one URDF with a fixed base, gravity along the world's -z and
 self-collision between links that are not parent and child (PyBullet's
 ``URDF_USE_SELF_COLLISION`` rule; pairs of links welded to the fixed base are skipped too).
-Each servo's output shaft becomes a :class:`~hal.virtual.pybullet_joint.PyBulletJoint` (a
+Each servo's output shaft becomes a :class:`~nicu_arm.simulator.motor.PyBulletJoint` (a
 :class:`~hal.virtual.joint_model.JointModel`, driven like the MX motor: see that module) through
 :meth:`PyBulletWorld.add_joint`.
 
@@ -52,7 +52,7 @@ import numpy as np
 from hal.control_table import ServoPhysics
 from hal.errors import NotConnectedError
 from hal.quiet_output import quiet_output
-from hal.virtual.pybullet_joint import JointInfo, PyBulletJoint
+from nicu_arm.simulator.motor import JointInfo, PyBulletJoint
 
 with quiet_output():  # its build banner
     import pybullet as p
@@ -109,7 +109,7 @@ class PyBulletWorld:
         if gui and not os.environ.get("DISPLAY"):
             raise NotConnectedError(
                 "gui=True needs an X display and DISPLAY is not set: "
-                "run with gui=False and take pictures with hal.virtual.render"
+                "run with gui=False and take pictures with nicu_arm.simulator.pictures"
             )
         self.urdf_path = path
         self.time_step = step_ns / _NS_PER_S
@@ -117,7 +117,7 @@ class PyBulletWorld:
         self._step_ns = step_ns
         self._pending_ns = 0
         self._steps = 0
-        self._revision = 0
+        self.revision = 0
         self._cache_revision = -1
         self._cache: dict[int, tuple[float, float, float]] = {}
         self._wall_start: float | None = None
@@ -217,7 +217,7 @@ class PyBulletWorld:
                 for joint in with_play:  # the play is taken up as the load turns, step by step
                     joint.take_up_play()
             self._steps += steps
-            self._revision += 1
+            self.revision += 1
         if self.realtime:
             self._pace()
 
@@ -286,7 +286,7 @@ class PyBulletWorld:
 
     def joint_angle(self, urdf_joint: str) -> float:
         """The present URDF angle of a joint, rad."""
-        return self._joint_state(self._movable(urdf_joint).index)[0]
+        return self.joint_state(self._movable(urdf_joint).index)[0]
 
     def set_joint_angles(self, angles: Mapping[str, float]) -> None:
         """Teleport joints to URDF angles (rad) at rest, for tests and calibration.
@@ -311,7 +311,7 @@ class PyBulletWorld:
                 self._hold(info.index)
             else:
                 self._joints[info.name]._apply()
-        self._revision += 1
+        self.revision += 1
 
     def _movable(self, urdf_joint: str) -> JointInfo:
         info = self._info.get(urdf_joint)
@@ -335,15 +335,15 @@ class PyBulletWorld:
             physicsClientId=self.client_id,
         )
 
-    def _joint_state(self, index: int) -> tuple[float, float, float]:
+    def joint_state(self, index: int) -> tuple[float, float, float]:
         """(angle rad, velocity rad/s, applied motor torque N*m) of a URDF joint, cached."""
         if self.before_access is not None:
             self.before_access()
-        if self._cache_revision != self._revision:
+        if self._cache_revision != self.revision:
             indices = [info.index for info in self._info.values() if info.movable]
             states = p.getJointStates(self.body_id, indices, physicsClientId=self.client_id)
             self._cache = {i: (s[0], s[1], s[3]) for i, s in zip(indices, states, strict=True)}
-            self._cache_revision = self._revision
+            self._cache_revision = self.revision
         return self._cache[index]
 
     # -- geometry, obstacles -----------------------------------------------------------------

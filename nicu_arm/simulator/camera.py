@@ -1,4 +1,4 @@
-"""A simulated camera in a :class:`~hal.virtual.physics.PyBulletWorld`, rendered headless.
+"""A simulated camera in a :class:`~nicu_arm.simulator.world.PyBulletWorld`, rendered headless.
 
 A :class:`SimulatedCamera` sits on a URDF link whose frame is the camera's optical frame in
 OpenCV's convention: x to the right of the image, y down, z along the line of sight (metres).
@@ -28,7 +28,7 @@ import cv2
 import numpy as np
 
 from hal.quiet_output import quiet_output
-from hal.virtual.physics import PyBulletWorld
+from nicu_arm.simulator.world import PyBulletWorld
 from urdf import URDF_DIR
 
 with quiet_output():  # its build banner

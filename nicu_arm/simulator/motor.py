@@ -1,9 +1,9 @@
 """The MX motor on a PyBullet joint: one servo's output shaft, driven as the firmware drives it.
 
 :class:`PyBulletJoint` is a :class:`~hal.virtual.joint_model.JointModel`, made by
-:meth:`hal.virtual.physics.PyBulletWorld.add_joint` for each servo of the world. Angles are shaft
-radians, speeds rad/s, torques N*m, counter-clockwise positive as the servo counts ticks; a joint
-maps shaft angles to its URDF angle with
+:meth:`nicu_arm.simulator.world.PyBulletWorld.add_joint` for each servo of the world. Angles are
+shaft radians, speeds rad/s, torques N*m, counter-clockwise positive as the servo counts ticks; a
+joint maps shaft angles to its URDF angle with
 ``q = direction * (shaft - mounting_offset_ticks * 2*pi / ticks_per_revolution)``.
 
 The motor (the firmware's position loop). PyBullet's default velocity motors are switched off and
@@ -42,7 +42,7 @@ joint into PyBullet's joint-limit constraint with the full torque limit, as a re
 against a stop. PyBullet books the holding force on the limit constraint and reports next to no
 motor torque there, so a joint at a stop with its goal beyond it reports the whole torque cap:
 Present Load reads the Torque Limit and the firmware's overload detection trips after its hold
-time, as on a real servo stalled against its stop. :meth:`PyBulletWorld.set_joint_angles` (a
+time, as on a real servo stalled against its stop. The world's ``set_joint_angles`` (a
 teleport, ``resetJointState``) ignores limits in PyBullet, so it checks them itself and re-sends
 the motor targets afterwards.
 
@@ -61,8 +61,9 @@ output sits centred in the play.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 from hal.control_table import ServoPhysics
 from hal.quiet_output import quiet_output
@@ -72,14 +73,12 @@ from hal.virtual.joint_model import DriveCommand, ShaftState
 with quiet_output():  # its build banner
     import pybullet as p
 
-if TYPE_CHECKING:
-    from hal.virtual.physics import PyBulletWorld
-
 __all__ = [
     "FLANK_SWITCH_FRACTION",
     "FLANK_SWITCH_STEPS",
     "LIMP_FRICTION_FRACTION",
     "MOVING_SPEED_THRESHOLD",
+    "JointHost",
     "JointInfo",
     "PyBulletJoint",
     "convergence_rate",
@@ -133,10 +132,27 @@ class JointInfo:
     movable: bool
 
 
+class JointHost(Protocol):
+    """What a joint needs of the world it is in (:class:`~nicu_arm.simulator.world.PyBulletWorld`).
+
+    ``revision`` counts the world's changes (steps, teleports), so a joint knows when its cached
+    state is stale; :meth:`joint_state` is one PyBullet joint's angle (rad), speed (rad/s) and
+    applied motor torque (N*m); ``before_access`` lets the world catch up with the bus's clock.
+    """
+
+    client_id: int
+    body_id: int
+    time_step: float
+    revision: int
+    before_access: Callable[[], None] | None
+
+    def joint_state(self, index: int) -> tuple[float, float, float]: ...
+
+
 class PyBulletJoint:
     """One servo's output shaft, driven like the MX firmware drives it (see the module docstring).
 
-    Made by :meth:`PyBulletWorld.add_joint`. Angles in shaft radians, speeds in rad/s, torques
+    Made by the world's ``add_joint``. Angles in shaft radians, speeds in rad/s, torques
     in N*m, all counter-clockwise positive as the servo counts ticks. Starts limp (Torque Enable
     is 0 at power-on) until the first :meth:`command` with ``torque_enabled``. ``backlash``
     (radians, >= 0) is the play between the output and the link (see the module docstring).
@@ -144,7 +160,7 @@ class PyBulletJoint:
 
     def __init__(
         self,
-        world: PyBulletWorld,
+        world: JointHost,
         info: JointInfo,
         direction: int,
         mounting_offset_ticks: int,
@@ -201,14 +217,14 @@ class PyBulletJoint:
         if before_access is not None:
             before_access()
         cached = self._state
-        if cached is not None and cached[0] == world._revision and cached[1] is self._drive:
+        if cached is not None and cached[0] == world.revision and cached[1] is self._drive:
             return cached[2]
         state = self._measure()
-        self._state = (world._revision, self._drive, state)
+        self._state = (world.revision, self._drive, state)
         return state
 
     def _measure(self) -> ShaftState:
-        q, dq, torque = self._world._joint_state(self._info.index)
+        q, dq, torque = self._world.joint_state(self._info.index)
         output = q
         if self._half_play:  # the output sits where it reaches its goal with the link on target
             output += self.joint_angle(self._drive.goal_angle) - self._link_goal()

@@ -1,6 +1,6 @@
 """The URDF a simulated world is built from: the robot's, with the joints no servo drives welded,
 the links that can never move folded into the base link and, if asked, a reality gap on the
-arm's chain (:mod:`nicu_arm.reality_gap`).
+arm's chain (:mod:`nicu_arm.simulator.reality_gap`).
 
 Welding: a movable URDF joint that is not in the robot config (NICU's left arm, for one) has no
 servo on the bus; the world would only hold it at its zero. As a ``fixed`` joint at that same
@@ -26,8 +26,8 @@ from pathlib import Path
 import numpy as np
 
 from nicu_arm.kinematics import MOVABLE_JOINT_TYPES, origin_transform, rpy_of_matrix
-from nicu_arm.reality_gap import RealityGap, perturb_chain
 from nicu_arm.robot_config import RobotConfig
+from nicu_arm.simulator.reality_gap import RealityGap, perturb_chain
 
 __all__ = ["write_world_urdf"]
 

@@ -9,7 +9,7 @@ from hal.errors import OverloadError
 from hal.units import radians_to_ticks
 from hal.virtual.port import open_virtual_port
 from nicu_arm.robot_config import load_robot
-from nicu_arm.virtual_hardware import build_virtual_hardware
+from nicu_arm.simulator.hardware import build_virtual_hardware
 
 
 def test_pushing_into_the_stop_reads_full_load_then_trips_overload() -> None:

@@ -19,11 +19,11 @@ import functools
 import math
 import shutil
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import Any, Protocol, TypeVar
 
 import numpy as np
 
@@ -32,19 +32,17 @@ from hal.units import ticks_to_radians
 from hal.virtual import KinematicJoint, KinematicWorld, VirtualBus, VirtualServo
 from hal.virtual.faults import FaultInjector, parse_fault_spec
 from hal.virtual.joint_model import JointModel
-from hal.virtual.physics import PyBulletWorld
 from hal.virtual.port import VirtualPortHandler
 from nicu_arm.errors import SimulatorError, UsageError
-from nicu_arm.reality_gap import RealityGap, parse_reality_gap
+from nicu_arm.kinematics import HandKinematics
 from nicu_arm.robot_config import JointConfig, RobotConfig, load_robot
-from nicu_arm.sensing import KinematicHandSensor
-from nicu_arm.sim_port import Physics, SimSpec
-from nicu_arm.world_urdf import write_world_urdf
-
-if TYPE_CHECKING:
-    from nicu_arm.vision.sim_camera import SimCameraRig
+from nicu_arm.simulator.reality_gap import RealityGap, parse_reality_gap
+from nicu_arm.simulator.spec import Physics, SimSpec
+from nicu_arm.simulator.world import PyBulletWorld
+from nicu_arm.simulator.world_urdf import write_world_urdf
 
 __all__ = [
+    "Attachment",
     "SimPort",
     "VirtualHardware",
     "build_kinematic_bus",
@@ -54,6 +52,15 @@ __all__ = [
     "open_sim_port",
     "open_simulator",
 ]
+
+
+class Attachment(Protocol):
+    """Something built on a simulated robot and closed with it (a camera rig, say)."""
+
+    def close(self) -> None: ...
+
+
+AttachmentT = TypeVar("AttachmentT", bound=Attachment)
 
 
 def _servos(robot: RobotConfig, joints: list[JointModel]) -> list[VirtualServo]:
@@ -88,8 +95,9 @@ class VirtualHardware:
 
     ``world_urdf`` is the URDF the world was built from: the robot's on kinematic joints; on
     PyBullet its copy in ``scratch`` (a directory removed on close) with the joints no servo
-    drives welded and the reality gap, if any (:func:`~nicu_arm.world_urdf.write_world_urdf`).
-    The camera (:meth:`camera`) is built when first asked for.
+    drives welded and the reality gap, if any
+    (:func:`~nicu_arm.simulator.world_urdf.write_world_urdf`).
+    Parts built on it when first asked for (a camera rig: :meth:`attachment`) close with it.
     """
 
     robot: RobotConfig
@@ -98,7 +106,7 @@ class VirtualHardware:
     world_urdf: Path
     gap: RealityGap | None = None
     scratch: Path | None = None
-    _camera: SimCameraRig | None = field(default=None, init=False, repr=False)
+    _attachments: dict[str, Any] = field(default_factory=dict, init=False, repr=False)
 
     def pybullet_world(self) -> PyBulletWorld:
         """The PyBullet world; a clear error on kinematic hardware."""
@@ -120,28 +128,28 @@ class VirtualHardware:
             config.direction * (joint.state().angle - _zero_shaft_angle(config))
             for config, joint in zip(self.robot.joints, self.world.joints, strict=True)
         ]
-        return self._kinematic_sensor.hand_position(np.array(angles))
+        return self._hand_kinematics.hand_position(np.array(angles))
 
     @functools.cached_property
-    def _kinematic_sensor(self) -> KinematicHandSensor:
+    def _hand_kinematics(self) -> HandKinematics:
         """Forward kinematics of the robot's URDF, read once (kinematic joints only)."""
-        return KinematicHandSensor(self.robot)
+        return HandKinematics(self.robot)
 
-    def camera(self) -> SimCameraRig:
-        """The robot's camera in the PyBullet world, with the marker on the hand (built the
-        first time; see :mod:`nicu_arm.vision.sim_camera`)."""
-        if self._camera is None:
-            from nicu_arm.vision.sim_camera import SimCameraRig  # OpenCV, only when seeing
-
-            self._camera = SimCameraRig(self.robot, self.pybullet_world())
-        return self._camera
+    def attachment(self, name: str, build: Callable[[], AttachmentT]) -> AttachmentT:
+        """The part ``name`` built on this robot, made by ``build`` the first time it is asked
+        for and closed with the robot (the camera rig of :mod:`nicu_arm.vision.sim_camera`)."""
+        if name not in self._attachments:
+            self._attachments[name] = build()
+        part: AttachmentT = self._attachments[name]
+        return part
 
     def close(self) -> None:
         """Stop the simulator. The servos' registers stay readable, their shafts frozen at
         their last state: the world catches up with the wire's clock, every servo reads its shaft
         once, and the bus lets time pass without the world from then on."""
-        if self._camera is not None:
-            self._camera.close()
+        for part in self._attachments.values():
+            part.close()
+        self._attachments.clear()
         if isinstance(self.world, PyBulletWorld):
             if not self.world.closed:
                 self.bus.wait(0.0)

@@ -19,9 +19,9 @@ from firmware_config import ROBOTS_DIR
 from hal.control_table import ServoPhysics, control_table
 from hal.errors import NotConnectedError
 from hal.virtual.joint_model import DriveCommand, JointModel, World
-from hal.virtual.physics import PyBulletWorld
-from hal.virtual.pybullet_joint import PyBulletJoint, convergence_rate, stall_stiffness
-from hal.virtual.render import CameraView, render_png
+from nicu_arm.simulator.motor import PyBulletJoint, convergence_rate, stall_stiffness
+from nicu_arm.simulator.pictures import CameraView, render_png
+from nicu_arm.simulator.world import PyBulletWorld
 from urdf import URDF_DIR
 
 TICK = 2 * math.pi / 4096

@@ -1,4 +1,4 @@
-"""hal.virtual.render: headless pictures of a PyBullet world."""
+"""nicu_arm.simulator.pictures: headless pictures of a PyBullet world."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 from matplotlib import image as mpl_image
 
-from hal.virtual.physics import PyBulletWorld
-from hal.virtual.render import CameraView, camera_image, render_png
+from nicu_arm.simulator.pictures import CameraView, camera_image, render_png
+from nicu_arm.simulator.world import PyBulletWorld
 from urdf import URDF_DIR
 
 

@@ -6,12 +6,11 @@ servos are ``ROBOT``'s (a shipped robot name or a robot YAML path), moved by the
 (``physics=pybullet``, the default) or by speed-limited kinematic joints (``physics=kinematic``:
 no dynamics, starts in microseconds). ``faults`` injects seeded bus faults (the grammar of
 :func:`hal.virtual.faults.parse_fault_spec`, e.g. ``drop=0.01,corrupt=0.001,seed=7``); ``gap``
-builds the simulated world from a perturbed URDF (:mod:`nicu_arm.reality_gap`, e.g.
+builds the simulated world from a perturbed URDF (:mod:`nicu_arm.simulator.reality_gap`, e.g.
 ``links=0.01,offsets=2,backlash=0.3,seed=1``; PyBullet physics only); ``gui=1`` opens
 PyBullet's window (needs a display).
 
-Importing this module registers the scheme with :func:`hal.ports.register_scheme`; the emulator
-itself (``hal.virtual``, PyBullet) is imported only when a ``sim:`` port is opened.
+:mod:`nicu_arm.simulator.scheme` registers the scheme with :func:`hal.ports.register_scheme`.
 """
 
 from __future__ import annotations
@@ -19,11 +18,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
-from dynamixel_sdk import PortHandler
-
 from hal.errors import ConfigError
-from hal.ports import PortAddress, parse_port, register_scheme
-from nicu_arm.reality_gap import parse_reality_gap
+from hal.ports import PortAddress, parse_port
+from nicu_arm.simulator.reality_gap import parse_reality_gap
 
 __all__ = ["SIM_SCHEME", "Physics", "SimSpec", "is_sim_port"]
 
@@ -88,12 +85,3 @@ class SimSpec:
 def is_sim_port(text: str) -> bool:
     """Whether the port string ``text`` names a simulated robot."""
     return parse_port(text).scheme == SIM_SCHEME
-
-
-def _open(address: PortAddress, baudrate: int) -> PortHandler:
-    from nicu_arm.virtual_hardware import open_sim_port
-
-    return open_sim_port(SimSpec.from_address(address), baudrate)
-
-
-register_scheme(SIM_SCHEME, _open)

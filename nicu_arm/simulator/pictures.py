@@ -1,13 +1,16 @@
-"""Pictures of a :class:`~hal.virtual.physics.PyBulletWorld`, rendered headless.
+"""Pictures of a :class:`~nicu_arm.simulator.world.PyBulletWorld`, rendered headless.
 
 PyBullet's ``ER_TINY_RENDERER`` draws the scene without a display, from a :class:`CameraView`
 (a target point in metres, world frame, seen from a distance, yaw and pitch; square pixels).
 :func:`camera_image` returns the picture as an array; :func:`render_png` writes it as a PNG with
-matplotlib.
+matplotlib. :func:`render_pose` and :func:`render_world` draw a robot for ``--render FILE.png``
+(the zero pose before calibration, the reached pose after a reach, a virtual bus's world): angles
+are URDF joint angles in radians by URDF joint name, points metres in the base frame.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -16,12 +19,14 @@ import numpy as np
 import pybullet as p
 from matplotlib import image as mpl_image
 
-from hal.virtual.physics import PyBulletWorld
+from nicu_arm.robot_config import RobotConfig
+from nicu_arm.simulator.world import PyBulletWorld
 
-__all__ = ["CameraView", "camera_image", "render_png"]
+__all__ = ["CameraView", "camera_image", "render_png", "render_pose", "render_world"]
 
 _NEAR_M = 0.01  # clipping planes of the camera, metres
 _FAR_M = 10.0
+_MARKER_HALF_SIZE = 0.008  # m: a 16 mm cube marks a target point
 
 
 @dataclass(frozen=True)
@@ -78,3 +83,28 @@ def render_png(
     out = Path(path)
     mpl_image.imsave(out, camera_image(world, width, height, view), format="png")
     return out
+
+
+def render_pose(
+    robot: RobotConfig,
+    angles: Mapping[str, float],
+    path: str | Path,
+    *,
+    markers: Sequence[Sequence[float]] = (),
+    width: int = 800,
+    height: int = 600,
+) -> Path:
+    """Render ``robot`` with its joints at ``angles`` (and small cubes at ``markers``) to a PNG."""
+    with PyBulletWorld(robot.urdf_path) as world:
+        world.set_joint_angles(angles)
+        for point in markers:
+            world.add_obstacle(point, [_MARKER_HALF_SIZE] * 3)
+        return render_world(world, path, width=width, height=height)
+
+
+def render_world(
+    world: PyBulletWorld, path: str | Path, *, width: int = 800, height: int = 600
+) -> Path:
+    """Render ``world`` as it is now to a PNG, from the robot's front right, 0.8 m away."""
+    view = CameraView(target=(0.0, -0.08, 0.0), distance=0.8, yaw=50.0, pitch=-15.0)
+    return render_png(world, path, width, height, view)
