@@ -8,7 +8,10 @@ HAL, which adds its own advice (``nicu_arm.errors`` is the application's side).
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 __all__ = [
+    "SERVO_ERRORS",
     "AccessError",
     "AngleLimitError",
     "BusError",
@@ -98,9 +101,9 @@ class ServoError(BusError):
     replaces the class's advice.
     """
 
-    bit: int = 0xFF
-    meaning = "servo error"
-    advice = "check the servo and its configuration"
+    bit: ClassVar[int] = 0xFF
+    meaning: ClassVar[str] = "servo error"
+    advice: str = "check the servo and its configuration"
 
     def __init__(
         self,
@@ -126,103 +129,139 @@ class ServoError(BusError):
 class InputVoltageError(ServoError):
     """Bit 0: the supply voltage is outside the Min/Max Voltage Limit."""
 
-    bit = 0x01
-    meaning = "input voltage error"
-    advice = "check the power supply against the servo's Min/Max Voltage Limit"
-
 
 class AngleLimitError(ServoError):
     """Bit 1: Goal Position was outside the CW/CCW Angle Limits and was not taken."""
-
-    bit = 0x02
-    meaning = "angle limit error"
-    advice = "the goal lies outside the servo's CW/CCW Angle Limits; command a goal inside them"
 
 
 class OverheatingError(ServoError):
     """Bit 2: the internal temperature is above the Temperature Limit."""
 
-    bit = 0x04
-    meaning = "overheating error"
-    advice = "torque is off; let the servo cool down and reduce its load before re-enabling"
-
 
 class RangeError(ServoError):
     """Bit 3: a value or address outside the valid range (or a write to a read-only register)."""
-
-    bit = 0x08
-    meaning = "range error"
-    advice = "the instruction used an address or value outside the control table's valid range"
 
 
 class ServoChecksumError(ServoError):
     """Bit 4: the servo received an instruction packet with a wrong checksum."""
 
-    bit = 0x10
-    meaning = "checksum error"
-    advice = "the servo received a corrupted packet; check cabling and baud rate"
-
 
 class OverloadError(ServoError):
     """Bit 5: the load cannot be controlled with the set Torque Limit."""
 
-    bit = 0x20
-    meaning = "overload error"
-    advice = "torque is off; remove the obstruction, then write a non-zero Torque Limit"
-
 
 class InstructionError(ServoError):
     """Bit 6: an undefined instruction, or ACTION without a registered REG_WRITE."""
-
-    bit = 0x40
-    meaning = "instruction error"
-    advice = "the servo did not understand the instruction (ACTION without REG_WRITE?)"
 
 
 class ResultFailError(ServoError):
     """Protocol 2.0 code 1: the servo could not carry out the instruction (here: Torque Enable
     while a hardware error is latched)."""
 
-    meaning = "result fail"
-    advice = "the servo could not do it; if it reports a hardware alert, reboot it first"
-
 
 class DataRangeError(ServoError):
     """Protocol 2.0 code 4: a value outside the register's range, or an address outside the
     control table."""
 
-    meaning = "data range error"
-    advice = "the instruction used an address or value outside the control table's valid range"
-
 
 class DataLengthError(ServoError):
     """Protocol 2.0 code 5: the data does not cover whole registers."""
-
-    meaning = "data length error"
-    advice = "write whole registers (check the data length for the address)"
 
 
 class DataLimitError(ServoError):
     """Protocol 2.0 code 6: Goal Position outside Min / Max Position Limit; not taken."""
 
-    meaning = "data limit error"
-    advice = "the goal lies outside the servo's Min/Max Position Limit; command a goal inside them"
-
 
 class AccessError(ServoError):
     """Protocol 2.0 code 7: a read-only register written, or EEPROM written with torque on."""
-
-    meaning = "access error"
-    advice = "EEPROM is written only with torque off, and read-only registers not at all"
 
 
 class HardwareAlertError(ServoError):
     """Protocol 2.0 bit 7 with a Hardware Error Status cause other than voltage, heat, load
     (encoder, electrical shock)."""
 
-    meaning = "hardware alert"
-    advice = "torque is off; check the servo, then reboot it"
 
+SERVO_ERRORS: tuple[tuple[type[ServoError], int, str, str], ...] = (
+    # class, its bit in Protocol 1.0's error byte (0: a 2.0 result code only), what it means,
+    # what to do; the 1.0 bits most serious first (the first bit set names the exception)
+    (
+        OverloadError,
+        0x20,
+        "overload error",
+        "torque is off; remove the obstruction, then write a non-zero Torque Limit",
+    ),
+    (
+        OverheatingError,
+        0x04,
+        "overheating error",
+        "torque is off; let the servo cool down and reduce its load before re-enabling",
+    ),
+    (
+        InputVoltageError,
+        0x01,
+        "input voltage error",
+        "check the power supply against the servo's Min/Max Voltage Limit",
+    ),
+    (
+        AngleLimitError,
+        0x02,
+        "angle limit error",
+        "the goal lies outside the servo's CW/CCW Angle Limits; command a goal inside them",
+    ),
+    (
+        RangeError,
+        0x08,
+        "range error",
+        "the instruction used an address or value outside the control table's valid range",
+    ),
+    (
+        ServoChecksumError,
+        0x10,
+        "checksum error",
+        "the servo received a corrupted packet; check cabling and baud rate",
+    ),
+    (
+        InstructionError,
+        0x40,
+        "instruction error",
+        "the servo did not understand the instruction (ACTION without REG_WRITE?)",
+    ),
+    (
+        ResultFailError,
+        0,
+        "result fail",
+        "the servo could not do it; if it reports a hardware alert, reboot it first",
+    ),
+    (
+        DataRangeError,
+        0,
+        "data range error",
+        "the instruction used an address or value outside the control table's valid range",
+    ),
+    (
+        DataLengthError,
+        0,
+        "data length error",
+        "write whole registers (check the data length for the address)",
+    ),
+    (
+        DataLimitError,
+        0,
+        "data limit error",
+        "the goal lies outside the servo's Min/Max Position Limit; command a goal inside them",
+    ),
+    (
+        AccessError,
+        0,
+        "access error",
+        "EEPROM is written only with torque off, and read-only registers not at all",
+    ),
+    (HardwareAlertError, 0, "hardware alert", "torque is off; check the servo, then reboot it"),
+)
+"""Every servo error: one row each, the one home of its bit, meaning and advice."""
+
+for _cls, _bit, _meaning, _advice in SERVO_ERRORS:
+    _cls.bit, _cls.meaning, _cls.advice = _bit, _meaning, _advice
 
 _HARDWARE_ERROR_NAMES = {
     0x01: "input voltage error",
@@ -238,16 +277,8 @@ def describe_hardware_error(status: int) -> list[str]:
     return [name for bit, name in _HARDWARE_ERROR_NAMES.items() if status & bit]
 
 
-# Most serious first: the first matching class names the exception that is raised.
-_BY_SEVERITY: tuple[type[ServoError], ...] = (
-    OverloadError,
-    OverheatingError,
-    InputVoltageError,
-    AngleLimitError,
-    RangeError,
-    ServoChecksumError,
-    InstructionError,
-)
+_BY_SEVERITY = tuple(cls for cls, bit, _, _ in SERVO_ERRORS if bit)
+"""The Protocol 1.0 error bits' classes, most serious first."""
 
 
 def describe_error_bits(bits: int) -> list[str]:

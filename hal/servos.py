@@ -3,7 +3,10 @@ error bits as exceptions.
 
 One driver class serves both memory layouts: what differs (Moving Speed or Profile Velocity,
 Present Load or Present Current, sign-magnitude or two's complement) comes from the table's
-:class:`~hal.register_roles.RegisterRoles`. A subclass per model fixes the control table.
+:class:`~hal.register_roles.RegisterRoles`. A driver is bound to its model's control table
+(``firmware_config/control_tables``), so a new model is a new table and nothing here; a subclass
+exists only where a model adds behaviour (:class:`MX64`'s current sensor), registered in
+:data:`_BEHAVIOUR`. :func:`servo_driver` picks the class.
 
 Units, on the servo's **output shaft** (the conversions live in :mod:`hal.units` and
 :mod:`hal.register_roles`):
@@ -24,10 +27,14 @@ A driver does one thing per call and raises the bus's typed errors (:mod:`hal.er
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
 
 from hal.bus import Bus
-from hal.control_table import ControlTable, control_table, control_table_for_model_number
+from hal.control_table import (
+    ControlTable,
+    control_table,
+    control_table_for_model_number,
+    known_models,
+)
 from hal.errors import (
     BusTimeoutError,
     InputVoltageError,
@@ -49,17 +56,11 @@ from hal.units import (
 )
 
 __all__ = [
-    "MX28",
-    "MX28_2",
     "MX64",
-    "MX64_2",
-    "XL330M288",
-    "XL430W250",
-    "XM430W350",
     "DynamixelServo",
     "ServoStatus",
-    "driver_for",
     "known_drivers",
+    "servo_driver",
 ]
 
 
@@ -94,22 +95,26 @@ class ServoStatus:
 
 
 class DynamixelServo:
-    """A Dynamixel servo on a :class:`~hal.bus.Bus` (subclasses fix the model).
+    """A Dynamixel servo of ``model`` ("MX-64", "XM430-W350", ...) on a :class:`~hal.bus.Bus`,
+    bound to that model's control table (a :class:`KeyError` naming the known models if there
+    is none).
 
     Call :meth:`connect` before anything else to check that the servo at ``servo_id`` is the
     expected model. ``close`` turns its torque off.
     """
 
-    model: ClassVar[str]
-
-    def __init__(self, bus: Bus, servo_id: int) -> None:
+    def __init__(self, bus: Bus, servo_id: int, model: str) -> None:
         self.bus = bus
         self.servo_id = servo_id
-        self.table: ControlTable = control_table(self.model)
+        self.model = model
+        self.table: ControlTable = control_table(model)
         self.roles: RegisterRoles = roles_for(self.table)
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}(servo_id={self.servo_id}, port={self.bus.port_name!r})"
+        return (
+            f"{type(self).__name__}({self.model!r}, servo_id={self.servo_id}, "
+            f"port={self.bus.port_name!r})"
+        )
 
     # -- connection --------------------------------------------------------------------------
 
@@ -329,64 +334,22 @@ class DynamixelServo:
 
 
 class MX64(DynamixelServo):
-    """Dynamixel MX-64 (Protocol 1.0 firmware, model number 310)."""
-
-    model = "MX-64"
+    """Dynamixel MX-64 on Protocol 1.0 firmware, which also reports its motor current."""
 
     def current(self) -> float:
         """Current in amperes: ``4.5 mA * (Current - 2048)``."""
         return amperes_from_register(self.read("current"))
 
 
-class MX28(DynamixelServo):
-    """Dynamixel MX-28 (Protocol 1.0 firmware, model number 29)."""
-
-    model = "MX-28"
-
-
-class MX64_2(DynamixelServo):  # noqa: N801 (the model's name)
-    """Dynamixel MX-64 on MX(2.0) firmware (Protocol 2.0, model number 311)."""
-
-    model = "MX-64(2.0)"
-
-
-class MX28_2(DynamixelServo):  # noqa: N801 (the model's name)
-    """Dynamixel MX-28 on MX(2.0) firmware (Protocol 2.0, model number 30)."""
-
-    model = "MX-28(2.0)"
-
-
-class XM430W350(DynamixelServo):
-    """Dynamixel XM430-W350 (Protocol 2.0, model number 1020)."""
-
-    model = "XM430-W350"
-
-
-class XL430W250(DynamixelServo):
-    """Dynamixel XL430-W250 (Protocol 2.0, model number 1060)."""
-
-    model = "XL430-W250"
-
-
-class XL330M288(DynamixelServo):
-    """Dynamixel XL330-M288 (Protocol 2.0, model number 1200)."""
-
-    model = "XL330-M288"
-
-
-_DRIVERS: dict[str, type[DynamixelServo]] = {
-    cls.model: cls for cls in (MX64, MX28, MX64_2, MX28_2, XM430W350, XL430W250, XL330M288)
-}
+_BEHAVIOUR: dict[str, type[DynamixelServo]] = {"MX-64": MX64}
+"""The models whose driver adds behaviour to :class:`DynamixelServo`, by model name."""
 
 
 def known_drivers() -> list[str]:
-    """The models with a driver class."""
-    return sorted(_DRIVERS)
+    """The models a driver can be made for: every packaged control table."""
+    return known_models()
 
 
-def driver_for(model: str) -> type[DynamixelServo]:
-    """The driver class of ``model`` ("MX-64", "XM430-W350", ...)."""
-    try:
-        return _DRIVERS[model]
-    except KeyError:
-        raise KeyError(f"no driver for model {model!r}; known: {', '.join(_DRIVERS)}") from None
+def servo_driver(bus: Bus, servo_id: int, model: str) -> DynamixelServo:
+    """The driver of the ``model`` servo at ``servo_id`` on ``bus`` (not yet connected)."""
+    return _BEHAVIOUR.get(model, DynamixelServo)(bus, servo_id, model)

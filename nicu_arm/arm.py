@@ -33,7 +33,7 @@ import numpy as np
 from hal.bus import Bus
 from hal.errors import BusError, HalError, OverheatingError, OverloadError
 from hal.register_roles import POSITION_MODE
-from hal.servos import DynamixelServo, driver_for
+from hal.servos import DynamixelServo, servo_driver
 from hal.units import volts_from_register
 from nicu_arm.calibration import Calibration
 from nicu_arm.errors import (
@@ -44,7 +44,7 @@ from nicu_arm.errors import (
 )
 from nicu_arm.robot_config import RobotConfig
 from nicu_arm.safety import SafetyPolicy, ServoReading, Watchdog
-from nicu_arm.sensing import HandSensor
+from nicu_arm.sensors.kind import HandSensor
 
 __all__ = [
     "POLL_INTERVAL_S",
@@ -150,7 +150,7 @@ class Arm:
         self.learned_columns = [i for i, joint in enumerate(robot.joints) if joint.learn]
         self._home = np.array([robot.home[j.name] for j in robot.joints])
         self._servos: list[DynamixelServo] = [
-            driver_for(j.model)(bus, j.servo_id) for j in robot.joints
+            servo_driver(bus, j.servo_id, j.model) for j in robot.joints
         ]
         self._joint_calibrations = [calibration.joint(j.name) for j in robot.joints]
         self._torque_on = False

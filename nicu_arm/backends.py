@@ -37,19 +37,17 @@ from nicu_arm.errors import SimulatorError, UsageError
 from nicu_arm.paths import calibration_path
 from nicu_arm.robot_config import RobotConfig
 from nicu_arm.safety import SafetyPolicy
-from nicu_arm.sensing import HandSensor, KinematicHandSensor, WorldHandSensor
+from nicu_arm.sensors import HandSensor, SensorContext, SensorKind, build_sensor, sensor_kind
 from nicu_arm.simulator import is_sim_port
 
 if TYPE_CHECKING:
     from nicu_arm.simulator import VirtualHardware
 
 __all__ = [
-    "SENSORS",
     "SIM_POLL_INTERVAL_S",
     "SIM_SETTLE_QUANTILE",
     "Backend",
     "BackendName",
-    "SensorName",
     "SerialBackend",
     "Session",
     "SimBackend",
@@ -73,9 +71,6 @@ of a real-bus-like schedule 1.48 polls and 71 ms; 15 ms or 90 % cost the same as
 within a percent."""
 SIM_SETTLE_QUANTILE = 0.85
 """See :data:`SIM_POLL_INTERVAL_S`."""
-
-SensorName = Literal["world", "kinematic", "camera"]
-SENSORS: tuple[SensorName, ...] = ("world", "kinematic", "camera")
 
 
 def sim_calibration(robot: RobotConfig, hardware: VirtualHardware, bus: Bus) -> Calibration:
@@ -112,16 +107,13 @@ class Backend:
         """Share of moves the first poll of a move should find stopped (see
         :class:`~nicu_arm.arm.Arm`)."""
 
-    default_sensor: SensorName
+    default_sensor: str
+    """The name of the hand sensor used when none is asked for (:mod:`nicu_arm.sensors`)."""
+    simulator: VirtualHardware | None = None
 
-    def hand_sensor(self, kind: SensorName | None = None) -> HandSensor:
-        """The sensor ``kind`` (default: the backend's own); a usage error if it has none."""
-        kind = kind or self.default_sensor
-        if kind == "kinematic":
-            return KinematicHandSensor(self.robot)
-        raise UsageError(
-            f"--sensor {kind} needs the simulator; a real arm has --sensor kinematic or camera"
-        )
+    def hand_sensor(self, kind: SensorKind) -> HandSensor:
+        """The hand sensor ``kind`` on this backend; a usage error if it cannot have one."""
+        return build_sensor(kind, SensorContext(self.robot, self.name, self.simulator))
 
     def calibration(self, bus: Bus, file: Path | None) -> tuple[Calibration, Path]:
         """The calibration in ``file`` or the backend's default file, and its path."""
@@ -136,7 +128,7 @@ class SerialBackend(Backend):
     slow moves, the hand by forward kinematics, a calibration that must exist."""
 
     name: BackendName = "serial"
-    default_sensor: SensorName = "kinematic"
+    default_sensor = "kinematic"
 
     def __init__(self, robot: RobotConfig) -> None:
         super().__init__(
@@ -152,13 +144,6 @@ class SerialBackend(Backend):
         path = self._default_file(file)
         return load_calibration(path), path
 
-    def hand_sensor(self, kind: SensorName | None = None) -> HandSensor:
-        if (kind or self.default_sensor) == "camera":
-            from nicu_arm.vision.real_camera import real_camera_sensor  # OpenCV, when seeing
-
-            return real_camera_sensor(self.robot, self.name)
-        return super().hand_sensor(kind)
-
 
 class SimBackend(Backend):
     """The simulator behind a ``sim:`` port: simulated time, the true hand, a calibration made
@@ -169,7 +154,7 @@ class SimBackend(Backend):
     at, in one go rather than once for the wait and once for the packet."""
 
     name: BackendName = "sim"
-    default_sensor: SensorName = "world"
+    default_sensor = "world"
 
     def __init__(self, robot: RobotConfig, hardware: VirtualHardware) -> None:
         bus = hardware.bus
@@ -181,27 +166,14 @@ class SimBackend(Backend):
             SIM_POLL_INTERVAL_S,
             SIM_SETTLE_QUANTILE,
         )
-        self.hardware = hardware
-
-    def hand_sensor(self, kind: SensorName | None = None) -> HandSensor:
-        kind = kind or self.default_sensor
-        if kind == "world":
-            return WorldHandSensor(self.hardware)
-        if kind == "camera":
-            from nicu_arm.vision.sim_camera import (  # OpenCV, only when seeing
-                camera_rig,
-                sim_camera_sensor,
-            )
-
-            return sim_camera_sensor(self.robot, camera_rig(self.hardware))
-        return super().hand_sensor(kind)
+        self.simulator: VirtualHardware = hardware
 
     def calibration(self, bus: Bus, file: Path | None) -> tuple[Calibration, Path]:
         """Also writes the limits a configured arm has to the fresh virtual servos."""
         path = self._default_file(file)
         if file is None and not path.is_file():
             _log.info("no calibration at %s: calibrating the simulated arm", path)
-            sim_calibration(self.robot, self.hardware, bus).save(path)
+            sim_calibration(self.robot, self.simulator, bus).save(path)
         calibration = load_calibration(path)
         calibration.check_fits(self.robot)
         write_firmware_limits(self.robot, bus, calibration)
@@ -228,7 +200,7 @@ class Session:
     backend: Backend
     calibration: Calibration
     calibration_file: Path
-    sensor: SensorName
+    sensor: SensorKind
 
     @property
     def simulator(self) -> VirtualHardware:
@@ -236,7 +208,7 @@ class Session:
         :class:`~nicu_arm.errors.SimulatorError` on a real bus."""
         if not isinstance(self.backend, SimBackend):
             raise SimulatorError(f"{self.bus.port_name} is a real bus, not the simulator")
-        return self.backend.hardware
+        return self.backend.simulator
 
 
 @contextmanager
@@ -246,16 +218,17 @@ def open_session(
     *,
     calibration_file: Path | None = None,
     collision_check: bool = True,
-    sensor: SensorName | None = None,
+    sensor: str | None = None,
 ) -> Iterator[Session]:
     """Open ``robot`` on the port string ``port`` for a ``with`` block; limp on exit.
 
     A ``sim:`` port builds the simulator in-process (and, if no calibration file exists yet,
     calibrates the simulated arm first and saves it); a device path needs an existing
-    calibration. ``sensor`` picks the hand sensor (default: the backend's own).
+    calibration. ``sensor`` names the hand sensor (default: the backend's own).
     """
-    if sensor == "world" and not is_sim_port(port):
-        raise UsageError(f"--sensor world needs the simulator, not --port {port}")
+    asked = None if sensor is None else sensor_kind(sensor)
+    if asked is not None and asked.needs_simulator and not is_sim_port(port):
+        raise UsageError(f"--sensor {asked.name} needs the simulator, not --port {port}")
     with Bus.open(
         port,
         robot.bus.baudrate,
@@ -275,7 +248,8 @@ def open_session(
             )
         checker = CollisionChecker(robot) if collision_check else None
         policy = SafetyPolicy(robot, calibration, checker)
-        hand_sensor = backend.hand_sensor(sensor)
+        kind = asked or sensor_kind(backend.default_sensor)
+        hand_sensor = backend.hand_sensor(kind)
         try:
             arm = Arm(
                 robot,
@@ -290,9 +264,7 @@ def open_session(
                 settle_quantile=backend.settle_quantile,
             )
             with arm:
-                yield Session(
-                    arm, bus, backend, calibration, path, sensor or backend.default_sensor
-                )
+                yield Session(arm, bus, backend, calibration, path, kind)
         finally:
             close = getattr(hand_sensor, "close", None)  # a camera the sensor owns
             if close is not None:

@@ -22,6 +22,8 @@ from nicu_arm.cli.options import (
     add_sensor_argument,
     add_world_arguments,
     robot_and_port,
+    seeing_sensors,
+    sees_markers,
     sim_spec,
     world_port,
 )
@@ -280,8 +282,8 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("give --samples (the run's total) or --more N, not both")
     if (args.resume or args.more is not None) and args.hyper is not None:
         raise UsageError("a continued run keeps its own hyper-parameters: drop --hyper")
-    if args.render is not None and args.sensor != "camera":
-        raise UsageError("--render shows the camera's view: it needs --sensor camera")
+    if args.render is not None and not sees_markers(args.sensor):
+        raise UsageError(f"--render shows the camera's view: it needs --sensor {seeing_sensors()}")
     method_name, hyper = method_and_hyper(args)
     port = world_port(port, args)
     out, continuing = _run_dir(args, robot.name, method_name)
@@ -326,7 +328,7 @@ def run(args: argparse.Namespace) -> int:
             "calibration_file": str(session.calibration_file),
             "injected_faults": None if simulated is None else simulated.faults,
             "reality_gap": None if simulated is None else simulated.gap,
-            "sensor": session.sensor,
+            "sensor": session.sensor.name,
             "scored_on": "the simulated arm (its true geometry)"
             if truth is not None
             else "the robot's URDF (forward kinematics of the network's joints)",

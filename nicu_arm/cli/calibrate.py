@@ -138,7 +138,7 @@ def run(args: argparse.Namespace) -> int:
         backend = backend_for(robot, bus)
         guide: SimulatedPerson | TerminalGuide
         if isinstance(backend, SimBackend):
-            guide = SimulatedPerson(robot, backend.hardware.pybullet_world())
+            guide = SimulatedPerson(robot, backend.simulator.pybullet_world())
         else:
             guide = TerminalGuide(robot, sys.stdin, sys.stdout)
         calibration = calibrate(robot, bus, guide, backend=backend.name)

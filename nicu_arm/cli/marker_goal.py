@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from nicu_arm.backends import Session
+from nicu_arm.cli.options import seeing_sensors, sees_markers
 from nicu_arm.errors import UsageError
 from nicu_arm.robot_config import RobotConfig
 from nicu_arm.simulator import is_sim_port
@@ -67,8 +68,8 @@ def check_marker_arguments(
         if args.target_at is not None or args.standoff != 0.0:
             raise UsageError("--target-at and --standoff need --marker ID")
         return None
-    if args.sensor != "camera":
-        raise UsageError("--marker needs --sensor camera (the camera finds the marker)")
+    if not sees_markers(args.sensor):
+        raise UsageError(f"--marker needs --sensor {seeing_sensors()} (it finds the marker)")
     if args.file is not None or any(v is not None for v in (args.x, args.y, args.z)):
         raise UsageError("give either --marker ID or a goal (X Y Z or --file), not both")
     if not math.isfinite(args.standoff) or args.standoff < 0:

@@ -13,9 +13,9 @@ from dataclasses import replace
 
 from hal.errors import ConfigError
 from hal.ports import PortAddress, parse_port
-from nicu_arm.backends import SENSORS
 from nicu_arm.errors import UsageError
 from nicu_arm.robot_config import RobotConfig, known_robots, load_robot
+from nicu_arm.sensors import SENSORS, sensor_kind
 from nicu_arm.simulator import SIM_SCHEME, SimSpec
 
 __all__ = [
@@ -25,6 +25,8 @@ __all__ = [
     "add_sensor_argument",
     "add_world_arguments",
     "robot_and_port",
+    "seeing_sensors",
+    "sees_markers",
     "sim_spec",
     "world_port",
 ]
@@ -154,15 +156,22 @@ def world_port(port: str, args: argparse.Namespace) -> str:
         raise UsageError(f"{error.field}: {error.problem}") from None
 
 
+def sees_markers(sensor: str | None) -> bool:
+    """Whether the ``--sensor`` given (``None``: the backend's default, never a camera) sees
+    the hand's marker in a picture."""
+    return sensor is not None and sensor_kind(sensor).sees_markers
+
+
+def seeing_sensors() -> str:
+    """The ``--sensor`` names that see markers, for a usage error (``camera``)."""
+    return " or ".join(name for name, kind in SENSORS.items() if kind.sees_markers)
+
+
 def add_sensor_argument(parser: argparse.ArgumentParser) -> None:
-    """``--sensor world|kinematic|camera``."""
+    """``--sensor NAME``, one of the registry's sensors (:mod:`nicu_arm.sensors`)."""
+    kinds = "; ".join(f"{kind.name}, {kind.help}" for kind in SENSORS.values())
     parser.add_argument(
         "--sensor",
         choices=list(SENSORS),
-        help="how the hand is sensed (metres, base frame): world, the simulator's true hand "
-        "(simulator only; its default); kinematic, URDF forward kinematics of the measured "
-        "joints (the real arm's default, and on the simulator the way to see what the URDF "
-        "misses); camera, the ArUco marker on the hand seen by the robot's camera, placed in "
-        "the base frame by the URDF (simulator) or by `nicu-arm calibrate-camera` (real "
-        "robot); a sample whose marker is not seen is skipped and counted",
+        help=f"how the hand is sensed (metres, base frame): {kinds}",
     )

@@ -251,10 +251,10 @@ def run(args: argparse.Namespace) -> int:
                     world_mm = float(np.linalg.norm(world - result.target)) * 1000
                     world_errors.append(world_mm)
                     report["world_error_mm"] = round(world_mm, 3)
-                    if session.sensor != "world":  # otherwise it is the error above
+                    if not session.sensor.reports_truth:  # otherwise it is the error above
                         text += f"\ntrue hand {world_mm:.2f} mm from the target (simulator)"
             print(json.dumps(report) if args.json else text)
-        if args.render and session.sensor == "camera":
+        if args.render and session.sensor.sees_markers:
             save_camera_picture(session, args.render, marker)
             print(f"picture: {args.render}", file=sys.stderr)
         elif args.render and last is not None:

@@ -7,7 +7,7 @@ import math
 
 from hal.bus import Bus
 from hal.errors import BusError, BusTimeoutError, StatusReturnLevelError, WrongModelError
-from hal.servos import ServoStatus, driver_for
+from hal.servos import ServoStatus, servo_driver
 from nicu_arm.cli.options import add_port_arguments, add_robot_argument, robot_and_port
 from nicu_arm.robot_config import JointConfig
 
@@ -60,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
     print(_HEADER)
     try:
         for joint in robot.joints:
-            servo = driver_for(joint.model)(bus, joint.servo_id)
+            servo = servo_driver(bus, joint.servo_id, joint.model)
             try:
                 servo.connect()
                 status = servo.status()

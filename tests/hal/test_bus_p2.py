@@ -25,7 +25,7 @@ from hal.errors import (
     ResultFailError,
 )
 from hal.scan import scan
-from hal.servos import driver_for
+from hal.servos import servo_driver
 from hal.virtual import PtyServer, ScheduledReply, VirtualBus, VirtualServo
 from hal.virtual.port import VirtualPortHandler
 from hal.wire import HARDWARE_ERROR_STATUS_ADDRESS, StuffingProtocol2PacketHandler
@@ -203,7 +203,7 @@ def test_error_codes_from_the_wire_map_to_classes(code: int, error_class: type[E
 
 def test_a_hardware_alert_is_explained_by_hardware_error_status_until_reboot() -> None:
     bus, virtual, _ = make_bus(servo())
-    driver = driver_for("XM430-W350")(bus, 11)
+    driver = servo_driver(bus, 11, "XM430-W350")
     driver.connect()
     driver.torque_on()
     virtual.servo(11).set_overload(True)

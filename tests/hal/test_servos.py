@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import pytest
@@ -9,8 +10,10 @@ from hypothesis import given
 from hypothesis import strategies as st
 from kinematic_bus import kinematic_bus
 
+from hal import control_table as control_table_module
+from hal.control_table import control_table, known_models
 from hal.errors import BusTimeoutError, OverheatingError, RegisterAccessError, WrongModelError
-from hal.servos import MX28, MX64, DynamixelServo, driver_for
+from hal.servos import MX64, DynamixelServo, known_drivers, servo_driver
 from hal.units import (
     decode_signed_magnitude,
     load_percent_from_register,
@@ -64,10 +67,10 @@ def test_bit_10_is_clockwise_and_negative() -> None:
 
 def test_connect_checks_the_model() -> None:
     bus, _ = kinematic_bus(("MX-64", 11), ("MX-28", 15))
-    MX64(bus, 11).connect()
-    MX28(bus, 15).connect()
+    servo_driver(bus, 11, "MX-64").connect()
+    servo_driver(bus, 15, "MX-28").connect()
     with pytest.raises(WrongModelError) as caught:
-        MX28(bus, 11).connect()
+        servo_driver(bus, 11, "MX-28").connect()
     message = str(caught.value)
     assert "servo 11" in message and "MX-64 (model number 310)" in message
     assert "expected MX-28 (model number 29)" in message
@@ -77,17 +80,31 @@ def test_connect_checks_the_model() -> None:
 def test_connect_to_an_absent_servo_times_out() -> None:
     bus, _ = kinematic_bus(("MX-64", 11))
     with pytest.raises(BusTimeoutError, match=r"servo 12 .* at 1000000 bps on virtual") as caught:
-        MX64(bus, 12).connect()
+        servo_driver(bus, 12, "MX-64").connect()
     assert "check the servo's ID, its baud rate" in str(caught.value)
     assert "nicu-arm" not in str(caught.value)  # the HAL names no command
 
 
-def test_driver_for_model() -> None:
-    assert driver_for("MX-64") is MX64
-    assert driver_for("MX-28") is MX28
-    assert issubclass(MX64, DynamixelServo) and issubclass(MX28, DynamixelServo)
-    with pytest.raises(KeyError, match="MX-106"):
-        driver_for("MX-106")
+def test_every_control_table_has_a_driver_and_only_behaviour_has_a_class() -> None:
+    bus, _ = kinematic_bus(("MX-64", 11))
+    assert known_drivers() == known_models()
+    for model in known_drivers():
+        driver = servo_driver(bus, 1, model)
+        assert (driver.model, driver.table.model) == (model, model)
+        assert type(driver) is (MX64 if model == "MX-64" else DynamixelServo)
+    with pytest.raises(KeyError, match="no control table for model 'MX-106'; known models"):
+        servo_driver(bus, 1, "MX-106")
+
+
+def test_a_new_control_table_is_a_new_driver(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A model added as data (its control table) gets a working driver with no code."""
+    table = dataclasses.replace(control_table("MX-28"), model="MX-28T")
+    tables = {**control_table_module._packaged_tables(), "MX-28T": table}
+    monkeypatch.setattr(control_table_module, "_packaged_tables", lambda: tables)
+    bus, _ = kinematic_bus(("MX-28", 15))
+    servo = servo_driver(bus, 15, "MX-28T")
+    servo.connect()  # the same model number as the MX-28's
+    assert servo.status().model == "MX-28T" and "MX-28T" in known_drivers()
 
 
 # -- registers and motion ---------------------------------------------------------------------
@@ -95,7 +112,7 @@ def test_driver_for_model() -> None:
 
 def test_registers_by_name_and_refusal_before_sending() -> None:
     bus, _ = kinematic_bus(("MX-64", 11))
-    servo = MX64(bus, 11)
+    servo = servo_driver(bus, 11, "MX-64")
     servo.write("p_gain", 40)
     assert servo.read("p_gain") == 40
     with pytest.raises(RegisterAccessError):
@@ -106,7 +123,7 @@ def test_registers_by_name_and_refusal_before_sending() -> None:
 
 def test_torque_on_off_and_close() -> None:
     bus, virtual = kinematic_bus(("MX-64", 11))
-    servo = MX64(bus, 11)
+    servo = servo_driver(bus, 11, "MX-64")
     servo.torque_on()
     assert virtual.servo(11).register_value("torque_enable") == 1
     servo.close()
@@ -115,7 +132,7 @@ def test_torque_on_off_and_close() -> None:
 
 def test_goal_in_radians_moves_the_shaft_clockwise_with_negative_speed() -> None:
     bus, virtual = kinematic_bus(("MX-64", 11))
-    servo = MX64(bus, 11)
+    servo = servo_driver(bus, 11, "MX-64")
     servo.torque_on()
     servo.set_moving_speed(2.0)  # rad/s
     assert servo.read("moving_speed") == rad_s_to_register(2.0, RPM_PER_UNIT)
@@ -132,7 +149,7 @@ def test_goal_in_radians_moves_the_shaft_clockwise_with_negative_speed() -> None
 
 def test_moving_speed_limits() -> None:
     bus, _ = kinematic_bus(("MX-28", 15))
-    servo = MX28(bus, 15)
+    servo = servo_driver(bus, 15, "MX-28")
     servo.set_moving_speed(None)
     assert servo.read("moving_speed") == 0
     servo.set_moving_speed(1e-6)  # not 0, which would mean full speed
@@ -145,7 +162,7 @@ def test_moving_speed_limits() -> None:
 
 def test_voltage_temperature_and_current_in_si_units() -> None:
     bus, virtual = kinematic_bus(("MX-64", 11))
-    servo = MX64(bus, 11)
+    servo = servo_driver(bus, 11, "MX-64")
     virtual.servo(11).set_supply_voltage(11.1)
     virtual.servo(11).set_temperature(42)
     assert servo.voltage() == pytest.approx(11.1)
@@ -158,7 +175,7 @@ def test_voltage_temperature_and_current_in_si_units() -> None:
 
 def test_status_reports_every_field() -> None:
     bus, _ = kinematic_bus(("MX-64", 11))
-    servo = MX64(bus, 11)
+    servo = servo_driver(bus, 11, "MX-64")
     status = servo.status()
     assert status.servo_id == 11 and status.model == "MX-64"
     assert status.position_ticks == 2048
@@ -171,7 +188,7 @@ def test_status_reports_every_field() -> None:
 
 def test_status_reports_error_bits_instead_of_raising() -> None:
     bus, virtual = kinematic_bus(("MX-28", 15))
-    servo = MX28(bus, 15)
+    servo = servo_driver(bus, 15, "MX-28")
     virtual.servo(15).set_temperature(90)
     with pytest.raises(OverheatingError):
         servo.temperature()

@@ -12,7 +12,7 @@ from hal.bus import Bus
 from hal.control_table import control_table
 from hal.errors import OverheatingError, WrongModelError
 from hal.register_roles import roles_for
-from hal.servos import MX28_2, MX64_2, XL330M288, XL430W250, XM430W350, driver_for
+from hal.servos import servo_driver
 from hal.units import rad_s_to_register
 from hal.virtual import VirtualBus
 
@@ -28,7 +28,7 @@ def arm(*specs: tuple[str, int]) -> tuple[Bus, VirtualBus]:
 @pytest.mark.parametrize("model", MODELS_2)
 def test_driver_for_every_2_0_model_connects_and_reports(model: str) -> None:
     bus, _ = arm((model, 3))
-    servo = driver_for(model)(bus, 3)
+    servo = servo_driver(bus, 3, model)
     servo.connect()
     assert servo.operating_mode() == 3
     status = servo.status()
@@ -42,19 +42,15 @@ def test_driver_for_every_2_0_model_connects_and_reports(model: str) -> None:
     assert status.errors == []
 
 
-def test_driver_classes_name_their_models() -> None:
-    assert [cls.model for cls in (MX64_2, MX28_2, XM430W350, XL430W250, XL330M288)] == MODELS_2
-
-
 def test_connect_checks_the_model_within_the_protocol() -> None:
     bus, _ = arm(("XL430-W250", 1))
     with pytest.raises(WrongModelError, match=r"servo 1 is XL430-W250 \(model number 1060\)"):
-        XM430W350(bus, 1).connect()
+        servo_driver(bus, 1, "XM430-W350").connect()
 
 
 def test_goal_in_radians_moves_the_shaft_with_a_signed_velocity() -> None:
     bus, virtual = arm(("XM430-W350", 11))
-    servo = XM430W350(bus, 11)
+    servo = servo_driver(bus, 11, "XM430-W350")
     servo.torque_on()
     servo.set_moving_speed(2.0)  # rad/s: Profile Velocity
     assert servo.read("profile_velocity") == rad_s_to_register(2.0, RPM_PER_UNIT)
@@ -69,7 +65,7 @@ def test_goal_in_radians_moves_the_shaft_with_a_signed_velocity() -> None:
 
 def test_moving_speed_limits_on_profile_velocity() -> None:
     bus, _ = arm(("XL330-M288", 2))
-    servo = XL330M288(bus, 2)
+    servo = servo_driver(bus, 2, "XL330-M288")
     servo.set_moving_speed(None)
     assert servo.read("profile_velocity") == 0
     servo.set_moving_speed(1e-6)  # not 0, which would mean no limit
@@ -92,7 +88,7 @@ def test_load_comes_from_present_current_or_present_load(model: str, register: s
 
 def test_status_reports_the_alert_instead_of_raising() -> None:
     bus, virtual = arm(("MX-28(2.0)", 15))
-    servo = MX28_2(bus, 15)
+    servo = servo_driver(bus, 15, "MX-28(2.0)")
     servo.torque_on()
     virtual.servo(15).set_temperature(90)
     with pytest.raises(OverheatingError):

@@ -8,7 +8,7 @@ import pytest
 from hal.bus import Bus
 from hal.control_table import control_table
 from hal.errors import BusTimeoutError, StatusReturnLevelError
-from hal.servos import driver_for
+from hal.servos import servo_driver
 from hal.virtual import PtyServer, VirtualBus, VirtualServo
 from hal.virtual.port import open_virtual_port
 from nicu_arm.cli import main
@@ -33,7 +33,7 @@ def test_level_1_writes_go_out_without_waiting_once_the_driver_knows(protocol: f
     bus, virtual = _bus(1, protocol)
     with pytest.raises(BusTimeoutError):  # the bus still expects a reply to a write
         bus.write(1, control_table(MODEL[protocol]), "led", 1)
-    servo = driver_for(MODEL[protocol])(bus, 1)
+    servo = servo_driver(bus, 1, MODEL[protocol])
     servo.connect()  # reads the level: writes are now sent without waiting
     before = virtual.now
     servo.write("goal_position", 1000)
@@ -46,7 +46,7 @@ def test_level_1_writes_go_out_without_waiting_once_the_driver_knows(protocol: f
 def test_level_0_says_that_nothing_can_be_read(protocol: float) -> None:
     bus, _ = _bus(0, protocol)
     with pytest.raises(StatusReturnLevelError, match="Status Return Level is 0"):
-        driver_for(MODEL[protocol])(bus, 1).connect()
+        servo_driver(bus, 1, MODEL[protocol]).connect()
 
 
 @pytest.mark.parametrize("level", [0, 1])

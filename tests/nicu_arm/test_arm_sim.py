@@ -14,7 +14,7 @@ from hal.control_table import control_table
 from nicu_arm.backends import Session, open_session
 from nicu_arm.errors import CollisionError, OperatingModeError, SafetyLimitError
 from nicu_arm.robot_config import RobotConfig, load_robot
-from nicu_arm.sensing import KinematicHandSensor
+from nicu_arm.sensors.kinematic import KinematicHandSensor
 
 TICK = 2 * math.pi / 4096
 

@@ -21,7 +21,7 @@ from hal.errors import (
     OverloadError,
 )
 from hal.register_roles import roles_for
-from hal.servos import driver_for
+from hal.servos import servo_driver
 from hal.virtual import VirtualBus
 from hal.virtual.faults import FaultInjector, parse_fault_spec
 from hal.virtual.port import open_virtual_port
@@ -34,7 +34,7 @@ from nicu_arm.learning.arm_adapter import LearnedJoints
 from nicu_arm.learning.environment import GuardedArm
 from nicu_arm.robot_config import RobotConfig, load_robot
 from nicu_arm.safety import SafetyPolicy
-from nicu_arm.sensing import KinematicHandSensor
+from nicu_arm.sensors.kinematic import KinematicHandSensor
 from nicu_arm.simulator.hardware import build_kinematic_bus
 
 MX64 = control_table("MX-64")
@@ -204,7 +204,7 @@ def test_an_overload_stays_latched_until_the_servo_is_cleared(
         arm.move(home(robot))
     with pytest.raises(OverloadError):
         arm.connect()
-    servo = driver_for(robot.joint("shoulder_pitch").model)(arm.bus, 12)
+    servo = servo_driver(arm.bus, 12, robot.joint("shoulder_pitch").model)
     if robot.bus.protocol == 2.0:
         assert servo.recover_from_shutdown(overload=True)  # the explicit REBOOT
     else:
