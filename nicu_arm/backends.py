@@ -30,8 +30,8 @@ from typing import TYPE_CHECKING, Literal
 
 from hal.bus import Bus
 from nicu_arm.arm import POLL_INTERVAL_S, SETTLE_QUANTILE, Arm
-from nicu_arm.calibrate import calibrate, write_firmware_limits
 from nicu_arm.calibration import Calibration, load_calibration
+from nicu_arm.calibration_procedure import calibrate, write_firmware_limits
 from nicu_arm.collision import CollisionChecker
 from nicu_arm.errors import SimulatorError, UsageError
 from nicu_arm.paths import calibration_path

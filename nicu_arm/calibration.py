@@ -25,9 +25,9 @@ import numpy as np
 import yaml
 
 from hal.control_table import control_table
-from hal.documents import load_document
 from hal.errors import ConfigError
 from hal.units import radians_to_ticks_exact, ticks_to_radians
+from hal.yaml_documents import load_document
 from nicu_arm.atomic import atomic_write_text
 from nicu_arm.errors import CalibrationError
 from nicu_arm.robot_config import RobotConfig

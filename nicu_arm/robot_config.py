@@ -14,10 +14,10 @@ from pathlib import Path
 
 from firmware_config import ROBOTS_DIR
 from hal.control_table import ServoPhysics, control_table, known_models
-from hal.documents import load_document
 from hal.errors import ConfigError
 from hal.register_roles import roles_for
 from hal.units import MOVING_SPEED_MAX
+from hal.yaml_documents import load_document
 from nicu_arm.camera_config import CameraConfig, check_camera
 from urdf import URDF_DIR
 

@@ -10,7 +10,7 @@ import pytest
 
 from nicu_arm.calibration import nominal_sim_calibration
 from nicu_arm.learning import BabblingRun, make_method
-from nicu_arm.learning.job import evaluator_for, ground_truth
+from nicu_arm.learning.run_setup import evaluator_for, ground_truth
 from nicu_arm.robot_config import load_robot
 
 

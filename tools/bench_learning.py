@@ -24,8 +24,8 @@ only to build and score the test sets.
 Columns: errors are the mean over the dense set (1,000 goals from uniform joint samples), over
 the thesis-style fixed set and over a seen set (110 positions drawn from those the run reached,
 as in the thesis), median over seeds, in mm. On ``urdf:`` and ``sim:`` arms the sets are the
-project's own, :func:`nicu_arm.learning.job.evaluator_for`: the fixed set's spacing and size come
-from the robot config's ``evaluation`` section (NICU: points ≥ 10 cm apart, up to 110; SURALP:
+project's own, :func:`nicu_arm.learning.run_setup.evaluator_for`: the fixed set's spacing and size
+come from the robot config's ``evaluation`` section (NICU: points ≥ 10 cm apart, up to 110; SURALP:
 ≥ 16 cm, up to 60); elsewhere the fixed set is ≥ 10 cm, up to 110. The header gives the number
 of points actually found (the URDF workspaces hold fewer: NICU 34, SURALP 41). ``step°`` is the
 mean joint step, the mean over samples of ``max_j |q_t − q_{t−1}|`` in degrees (a proxy for
@@ -52,11 +52,11 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT)]
 
+from nicu_arm.learning.babbling_run import BabblingRun  # noqa: E402
 from nicu_arm.learning.evaluation import errors_mm  # noqa: E402
+from nicu_arm.learning.goal_sets import dense_set, fixed_set, seen_set  # noqa: E402
 from nicu_arm.learning.kinematic_arms import make_arm  # noqa: E402
 from nicu_arm.learning.methods import METHODS, make_method  # noqa: E402
-from nicu_arm.learning.run import BabblingRun  # noqa: E402
-from nicu_arm.learning.test_sets import dense_set, fixed_set, seen_set  # noqa: E402
 
 # The seed thesis' figures (Mahboob 2015), keyed by robot name (the part after ``urdf:``/``sim:``).
 THESIS: dict[str, list[str]] = {
@@ -82,7 +82,7 @@ class SimArm:
     """The real simulator through the full stack; ``close()`` ends the session.
 
     ``now`` is the simulated time in seconds (the virtual bus clock). ``forward`` is the URDF
-    ground truth of :func:`nicu_arm.learning.job.ground_truth` (for the test sets only).
+    ground truth of :func:`nicu_arm.learning.run_setup.ground_truth` (for the test sets only).
     """
 
     def __init__(self, robot_name: str) -> None:
@@ -91,8 +91,8 @@ class SimArm:
         import tempfile
 
         from nicu_arm.backends import open_session
-        from nicu_arm.learning.arm_adapter import LearnedJoints
-        from nicu_arm.learning.job import ground_truth
+        from nicu_arm.learning.learned_joints import LearnedJoints
+        from nicu_arm.learning.run_setup import ground_truth
         from nicu_arm.robot_config import load_robot
 
         os.environ["NICU_ARM_HOME"] = tempfile.mkdtemp(prefix="bench-learning-")
@@ -162,7 +162,7 @@ def goal_sets(arm: Any) -> tuple[np.ndarray, np.ndarray]:
     robot = getattr(arm, "robot", None)
     if robot is None:
         return dense_set(arm.forward, arm.joint_ranges), fixed_set(arm.forward, arm.joint_ranges)
-    from nicu_arm.learning.job import evaluator_for
+    from nicu_arm.learning.run_setup import evaluator_for
 
     sets = evaluator_for(robot, arm.joint_ranges).sets
     return sets["dense"], sets["fixed"]

@@ -36,9 +36,9 @@ import pybullet as p
 
 from nicu_arm.backends import open_session
 from nicu_arm.learning import BabblingRun, load_model, make_method
-from nicu_arm.learning.job import evaluator_for, ground_truth
+from nicu_arm.learning.goal_sets import dense_set
 from nicu_arm.learning.model import TrainedModel
-from nicu_arm.learning.test_sets import dense_set
+from nicu_arm.learning.run_setup import evaluator_for, ground_truth
 from nicu_arm.reach import Reacher
 from nicu_arm.robot_config import RobotConfig, load_robot
 

@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from nicu_arm.learning.job import ground_truth
+from nicu_arm.learning.run_setup import ground_truth
 from nicu_arm.robot_config import load_robot
 
 CLI = [sys.executable, "-m", "nicu_arm"]

@@ -31,7 +31,7 @@ import numpy as np
 from nicu_arm.backends import open_session
 from nicu_arm.errors import MarkerNotSeenError
 from nicu_arm.learning import BabblingRun, make_method
-from nicu_arm.learning.arm_adapter import LearnedJoints
+from nicu_arm.learning.learned_joints import LearnedJoints
 from nicu_arm.robot_config import RobotConfig, load_robot
 from nicu_arm.simulator import SimSpec, create_virtual_hardware
 from nicu_arm.vision.sim_camera import camera_rig, sim_camera_sensor

@@ -10,7 +10,7 @@ import argparse
 
 import numpy as np
 
-from nicu_arm.learning.job import ground_truth
+from nicu_arm.learning.run_setup import ground_truth
 from nicu_arm.robot_config import load_robot
 
 

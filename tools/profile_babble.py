@@ -4,7 +4,7 @@ Runs ``nicu-arm babble`` in this process with the given arguments (default: the 
 10,000-sample run on the simulated NICU, its output in a temporary directory) and times, in
 seconds of wall-clock time, the babbling loop (``BabblingRun.run_to``) and inside it
 ``Arm.move`` (with its state polls, ``Arm._read_state``, and goal writes, ``Arm._send_goal``),
-the method's learning from each sample in this process (``DefaultMethod._learn``, with its waits
+the method's learning from each sample in this process (``PathBabbling._learn``, with its waits
 for the update worker), the test-set evaluations and the checkpoints; and PyBullet's steps
 (``stepSimulation``: simulated motion, wherever the bus catches up). It counts the calls: the
 physics steps, polls and moves. The timers themselves cost a little (about 1 µs a
@@ -33,19 +33,24 @@ from typing import Any
 
 #: (label, module, attribute holding the function, function name).
 _TIMED: list[tuple[str, str, str, str]] = [
-    ("babbling loop", "nicu_arm.learning.run", "BabblingRun", "run_to"),
+    ("babbling loop", "nicu_arm.learning.babbling_run", "BabblingRun", "run_to"),
     ("  Arm.move", "nicu_arm.arm", "Arm", "move"),
     ("    state polls", "nicu_arm.arm", "Arm", "_read_state"),
     ("    goal writes", "nicu_arm.arm", "Arm", "_send_goal"),
-    ("  learning from each sample", "nicu_arm.learning.methods.default", "DefaultMethod", "_learn"),
+    (
+        "  learning from each sample",
+        "nicu_arm.learning.methods.path_babbling",
+        "PathBabbling",
+        "_learn",
+    ),
     (
         "    waiting for the update worker",
         "nicu_arm.learning.update_worker",
         "UpdateWorker",
         "wait",
     ),
-    ("  test-set evaluations", "nicu_arm.learning.run", "BabblingRun", "evaluate"),
-    ("  checkpoints", "nicu_arm.learning.run", "BabblingRun", "save_checkpoint"),
+    ("  test-set evaluations", "nicu_arm.learning.babbling_run", "BabblingRun", "evaluate"),
+    ("  checkpoints", "nicu_arm.learning.babbling_run", "BabblingRun", "save_checkpoint"),
     ("PyBullet steps", "nicu_arm.simulator.world", "p", "stepSimulation"),
 ]
 

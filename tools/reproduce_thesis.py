@@ -35,8 +35,8 @@ import optuna
 from optuna.trial import TrialState
 
 from nicu_arm.atomic import atomic_write_text
-from nicu_arm.learning.job import evaluator_for
 from nicu_arm.learning.kinematic_arms import UrdfArm
+from nicu_arm.learning.run_setup import evaluator_for
 from nicu_arm.robot_config import load_robot
 from nicu_arm.sweep.engines import Engine, local
 from nicu_arm.sweep.space import check_points

@@ -39,8 +39,8 @@ from nicu_arm.arm import Arm, MoveResult
 from nicu_arm.backends import open_session
 from nicu_arm.kinematics import Kinematics
 from nicu_arm.learning import BabblingRun, make_method
-from nicu_arm.learning.arm_adapter import LearnedJoints
-from nicu_arm.learning.job import evaluator_for
+from nicu_arm.learning.learned_joints import LearnedJoints
+from nicu_arm.learning.run_setup import evaluator_for
 from nicu_arm.learning.update_worker import worker_available
 from nicu_arm.robot_config import RobotConfig, load_robot
 

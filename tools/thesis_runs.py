@@ -15,10 +15,10 @@ from typing import Any
 
 import numpy as np
 
-from nicu_arm.learning.job import evaluator_for
+from nicu_arm.learning.babbling_run import BabblingRun
 from nicu_arm.learning.kinematic_arms import UrdfArm
 from nicu_arm.learning.methods import make_method
-from nicu_arm.learning.run import BabblingRun
+from nicu_arm.learning.run_setup import evaluator_for
 from nicu_arm.robot_config import load_robot
 from nicu_arm.sweep.trial import Job, run_job
 

@@ -30,16 +30,16 @@ from nicu_arm.cli.options import (
 from nicu_arm.cli.progress import ProgressReporter, add_progress_argument
 from nicu_arm.errors import PROJECT_ERRORS, RunStateError, UsageError
 from nicu_arm.learning import METHODS, BabblingRun, Progress, make_method
-from nicu_arm.learning.arm_adapter import LearnedJoints
-from nicu_arm.learning.job import (
+from nicu_arm.learning.babbling_run import CHECKPOINT_FILE, DEFAULT_CHECKPOINT_INTERVAL_S
+from nicu_arm.learning.figure_process import Plotter, plotter_available
+from nicu_arm.learning.learned_joints import LearnedJoints
+from nicu_arm.learning.run_setup import (
     RUN_FILE,
     WEIGHTS_FILE,
     evaluator_for,
     new_run_dir,
     write_outputs,
 )
-from nicu_arm.learning.plotter import Plotter, plotter_available
-from nicu_arm.learning.run import CHECKPOINT_FILE, DEFAULT_CHECKPOINT_INTERVAL_S
 from nicu_arm.learning.update_worker import worker_available
 from nicu_arm.paths import runs_dir
 from nicu_arm.simulator import is_sim_port

@@ -12,8 +12,8 @@ from typing import TextIO
 
 from hal.bus import Bus
 from nicu_arm.backends import SimBackend, backend_for
-from nicu_arm.calibrate import JointSpan, calibrate, write_firmware_limits
 from nicu_arm.calibration import Calibration
+from nicu_arm.calibration_procedure import JointSpan, calibrate, write_firmware_limits
 from nicu_arm.cli.options import (
     add_port_arguments,
     add_robot_argument,

@@ -6,8 +6,8 @@ import argparse
 from pathlib import Path
 
 from hal.bus import Bus
-from nicu_arm.calibrate import write_firmware_limits
 from nicu_arm.calibration import load_calibration
+from nicu_arm.calibration_procedure import write_firmware_limits
 from nicu_arm.cli.options import add_port_arguments, add_robot_argument, robot_and_port
 from nicu_arm.configure import (
     assign_id,

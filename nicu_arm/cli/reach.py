@@ -27,8 +27,8 @@ from nicu_arm.cli.options import (
     world_port,
 )
 from nicu_arm.errors import PROJECT_ERRORS, GoalFileError, RunStateError, UsageError
-from nicu_arm.learning.job import latest_weights
 from nicu_arm.learning.model import TrainedModel, load_model
+from nicu_arm.learning.run_setup import latest_weights
 from nicu_arm.reach import Reacher, ReachResult, check_model
 from nicu_arm.robot_config import RobotConfig
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from nicu_arm.atomic import atomic_write_text
-from nicu_arm.learning.test_sets import ForwardFn, seen_set
+from nicu_arm.learning.goal_sets import ForwardFn, seen_set
 
 __all__ = ["CurvePoint", "ErrorStats", "Evaluator", "LearningCurve", "errors_mm", "summarise"]
 

@@ -1,6 +1,6 @@
 """Kinematic arms for the learner: ``move(q) -> hand position`` by forward kinematics alone.
 
-Each arm satisfies :class:`~nicu_arm.learning.environment.BabblingArm` and has a ground-truth
+Each arm satisfies :class:`~nicu_arm.learning.babbling_arm.BabblingArm` and has a ground-truth
 ``forward(q_batch) -> (N, 3)`` in its base frame (metres; joint angles in radians) that builds
 and scores the test sets; the learner never sees the geometry. They run thousands of samples
 per second, for tests, benchmarks and hyper-parameter sweeps.

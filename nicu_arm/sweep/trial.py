@@ -2,7 +2,7 @@
 
 :func:`run_job` is what a worker executes (a local process or a Dask worker): it builds the
 arm, trains for ``samples`` movements and tests the network every ``test_every`` samples on the
-robot's fixed, seen and dense sets (:func:`nicu_arm.learning.job.evaluator_for`; errors in mm,
+robot's fixed, seen and dense sets (:func:`nicu_arm.learning.run_setup.evaluator_for`; errors in mm,
 the distance between a goal and where the network's joint angles put the hand, by URDF forward
 kinematics). It returns the three measures a sweep can optimise:
 
@@ -27,12 +27,12 @@ from typing import Any
 
 import numpy as np
 
-from nicu_arm.learning.environment import BabblingArm
+from nicu_arm.learning.babbling_arm import BabblingArm
+from nicu_arm.learning.babbling_run import BabblingRun
 from nicu_arm.learning.evaluation import Evaluator
-from nicu_arm.learning.job import evaluator_for
 from nicu_arm.learning.kinematic_arms import UrdfArm
 from nicu_arm.learning.methods import make_method
-from nicu_arm.learning.run import BabblingRun
+from nicu_arm.learning.run_setup import evaluator_for
 from nicu_arm.robot_config import load_robot
 
 __all__ = ["ARMS", "Job", "JobResult", "run_job"]
@@ -93,7 +93,7 @@ def _open_arm(job: Job, stack: ExitStack) -> BabblingArm:
         return UrdfArm(robot)
     if job.arm == "sim":
         from nicu_arm.backends import open_session
-        from nicu_arm.learning.arm_adapter import LearnedJoints
+        from nicu_arm.learning.learned_joints import LearnedJoints
         from nicu_arm.simulator import SimSpec
 
         port = SimSpec(job.robot).port_string()

@@ -18,8 +18,8 @@ from typing import TypeVar
 import numpy as np
 import yaml
 
-from hal.documents import load_document
 from hal.errors import ConfigError
+from hal.yaml_documents import load_document
 from nicu_arm.atomic import atomic_write_text
 from nicu_arm.errors import CameraError
 from nicu_arm.paths import calibration_path

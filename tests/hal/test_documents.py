@@ -9,8 +9,8 @@ from typing import Literal
 import pytest
 import yaml
 
-from hal.documents import load_document, parse_document
 from hal.errors import ConfigError
+from hal.yaml_documents import load_document, parse_document
 from nicu_arm.robot_config import load_robot, robot_config_path
 
 

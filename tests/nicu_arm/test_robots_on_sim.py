@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from nicu_arm.cli import main
-from nicu_arm.learning.job import ground_truth
+from nicu_arm.learning.goal_sets import dense_set
 from nicu_arm.learning.model import load_model
-from nicu_arm.learning.test_sets import dense_set
+from nicu_arm.learning.run_setup import ground_truth
 from nicu_arm.robot_config import load_robot
 
 SAMPLES = 1500

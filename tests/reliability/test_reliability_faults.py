@@ -30,8 +30,8 @@ from nicu_arm.arm import Arm
 from nicu_arm.calibration import Calibration, load_calibration, nominal_sim_calibration
 from nicu_arm.errors import ServoPowerLossError, TemperatureLimitError, VoltageLimitError
 from nicu_arm.learning import BabblingRun, make_method
-from nicu_arm.learning.arm_adapter import LearnedJoints
-from nicu_arm.learning.environment import GuardedArm
+from nicu_arm.learning.babbling_arm import GuardedArm
+from nicu_arm.learning.learned_joints import LearnedJoints
 from nicu_arm.robot_config import RobotConfig, load_robot
 from nicu_arm.safety import SafetyPolicy
 from nicu_arm.sensors.kinematic import KinematicHandSensor

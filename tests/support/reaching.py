@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from nicu_arm.learning.job import ground_truth
+from nicu_arm.learning.run_setup import ground_truth
 from nicu_arm.robot_config import load_robot
 
 

@@ -7,15 +7,15 @@ from typing import Any
 import numpy as np
 
 from nicu_arm.learning.methods.base import Method
-from nicu_arm.learning.methods.default import DefaultMethod
 from nicu_arm.learning.methods.motor import MotorBabbling
+from nicu_arm.learning.methods.path_babbling import PathBabbling
 from nicu_arm.learning.methods.rolf import RolfGoalBabbling
 from nicu_arm.learning.methods.thesis import ThesisMethod
 
 __all__ = ["METHODS", "Method", "make_method"]
 
 METHODS: dict[str, type[Method]] = {
-    cls.name: cls for cls in (DefaultMethod, ThesisMethod, RolfGoalBabbling, MotorBabbling)
+    cls.name: cls for cls in (PathBabbling, ThesisMethod, RolfGoalBabbling, MotorBabbling)
 }
 
 

@@ -19,7 +19,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from nicu_arm.learning.environment import GuardedArm, Sample
+from nicu_arm.learning.babbling_arm import GuardedArm, Sample
 from nicu_arm.learning.inverse import InverseModel
 from nicu_arm.learning.mlp import MLP
 from nicu_arm.learning.normalization import RunningStats
@@ -98,7 +98,7 @@ class Method(ABC):
 
     def use_update_worker(self) -> None:  # noqa: B027
         """Make the network updates in a second process, where the method can (``default``:
-        :meth:`DefaultMethod.use_update_worker <nicu_arm.learning.methods.default.DefaultMethod.
+        :meth:`PathBabbling.use_update_worker <nicu_arm.learning.methods.path_babbling.PathBabbling.
         use_update_worker>`); the others learn in-process."""
 
     def finish_updates(self) -> None:  # noqa: B027

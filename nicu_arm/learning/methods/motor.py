@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Any, ClassVar
 
-from nicu_arm.learning.environment import GuardedArm, Sample
+from nicu_arm.learning.babbling_arm import GuardedArm, Sample
 from nicu_arm.learning.methods.base import Method
 
 __all__ = ["MotorBabbling"]

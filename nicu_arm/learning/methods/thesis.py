@@ -19,7 +19,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from nicu_arm.learning.environment import GuardedArm, Sample
+from nicu_arm.learning.babbling_arm import GuardedArm, Sample
 from nicu_arm.learning.methods.base import Method
 from nicu_arm.learning.normalization import joints_from_unit
 

@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 
 from nicu_arm.errors import NicuArmError
-from nicu_arm.learning.environment import GuardedArm
+from nicu_arm.learning.babbling_arm import GuardedArm
+from nicu_arm.learning.babbling_run import BabblingRun
 from nicu_arm.learning.evaluation import errors_mm
+from nicu_arm.learning.goal_sets import dense_set
 from nicu_arm.learning.kinematic_arms import NicuChainArm, PlanarArm
 from nicu_arm.learning.methods import METHODS, make_method
 from nicu_arm.learning.normalization import joints_from_unit
-from nicu_arm.learning.run import BabblingRun
-from nicu_arm.learning.test_sets import dense_set
 
 
 class FlakyArm:

@@ -7,7 +7,7 @@ import pytest
 
 from nicu_arm.errors import CollisionError, NicuArmError
 from nicu_arm.learning import BabblingRun, make_method
-from nicu_arm.learning.environment import GuardedArm
+from nicu_arm.learning.babbling_arm import GuardedArm
 from nicu_arm.learning.kinematic_arms import PlanarArm
 
 

@@ -9,14 +9,14 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
-from nicu_arm.learning import plots
+from nicu_arm.learning import figures
+from nicu_arm.learning.babbling_run import CHECKPOINT_FILE, BabblingRun
 from nicu_arm.learning.evaluation import Evaluator, errors_mm
+from nicu_arm.learning.goal_sets import dense_set, fixed_set
 from nicu_arm.learning.kinematic_arms import NicuChainArm
 from nicu_arm.learning.methods import METHODS, make_method
 from nicu_arm.learning.model import load_model
-from nicu_arm.learning.run import CHECKPOINT_FILE, BabblingRun
 from nicu_arm.learning.storage import read_npz, write_npz
-from nicu_arm.learning.test_sets import dense_set, fixed_set
 
 
 def _evaluator(arm: NicuChainArm) -> Evaluator:
@@ -120,9 +120,9 @@ def test_plots_and_csv_are_written(tmp_path: Path):
     fixed = run.evaluator.sets["fixed"]  # type: ignore[union-attr]
     errors = errors_mm(run.method.predict, arm.forward, fixed)
     outputs = [
-        plots.plot_learning_curve(run.curve, tmp_path / "curve.png"),
-        plots.plot_workspace(run.reached.positions[: run.reached.size], tmp_path / "ws.png"),
-        plots.plot_fixed_errors(fixed, errors, tmp_path / "fixed.png"),
+        figures.plot_learning_curve(run.curve, tmp_path / "curve.png"),
+        figures.plot_workspace(run.reached.positions[: run.reached.size], tmp_path / "ws.png"),
+        figures.plot_fixed_errors(fixed, errors, tmp_path / "fixed.png"),
     ]
     for path in outputs:
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -142,6 +142,6 @@ def test_each_plot_is_drawn_once(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 
     monkeypatch.setattr(Figure, "draw", counted)
     positions = np.random.default_rng(0).normal(0.0, 0.1, (500, 3))
-    plots.plot_workspace(positions, tmp_path / "ws.png", title="workspace")
-    plots.plot_fixed_errors(positions[:20], np.arange(20.0) * 5, tmp_path / "fixed.png")
+    figures.plot_workspace(positions, tmp_path / "ws.png", title="workspace")
+    figures.plot_fixed_errors(positions[:20], np.arange(20.0) * 5, tmp_path / "fixed.png")
     assert draws == ["workspace", "fixed test set: per-point reach error"]

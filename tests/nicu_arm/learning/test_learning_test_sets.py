@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from nicu_arm.learning.evaluation import errors_mm, summarise
+from nicu_arm.learning.goal_sets import dense_set, fixed_set, seen_set
 from nicu_arm.learning.kinematic_arms import NicuChainArm
-from nicu_arm.learning.test_sets import dense_set, fixed_set, seen_set
 
 
 def test_dense_set_is_reachable_and_fixed_by_seed():

@@ -8,7 +8,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from nicu_arm.learning.plotter import NICENESS, PlotJob, Plotter, draw_here, plotter_available
+from nicu_arm.learning.figure_process import (
+    NICENESS,
+    PlotJob,
+    Plotter,
+    draw_here,
+    plotter_available,
+)
 
 pytestmark = pytest.mark.skipif(not plotter_available(), reason="needs fork")
 

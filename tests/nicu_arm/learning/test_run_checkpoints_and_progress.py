@@ -12,7 +12,7 @@ import pytest
 from nicu_arm.cli.babble import parse_checkpoint_every
 from nicu_arm.cli.progress import ProgressReporter
 from nicu_arm.learning import BabblingRun, make_method
-from nicu_arm.learning.run import CHECKPOINT_FILE
+from nicu_arm.learning.babbling_run import CHECKPOINT_FILE
 from nicu_arm.learning.storage import read_npz
 
 

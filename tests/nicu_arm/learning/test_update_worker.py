@@ -11,13 +11,13 @@ import numpy as np
 import pytest
 from threadpoolctl import threadpool_info
 
+from nicu_arm.learning.babbling_run import BabblingRun
 from nicu_arm.learning.evaluation import Evaluator
+from nicu_arm.learning.goal_sets import dense_set, fixed_set
 from nicu_arm.learning.kinematic_arms import NicuChainArm
 from nicu_arm.learning.methods import make_method
-from nicu_arm.learning.methods.default import distal_teacher_step
+from nicu_arm.learning.methods.path_babbling import distal_teacher_step
 from nicu_arm.learning.mlp import MLP, Adam
-from nicu_arm.learning.run import BabblingRun
-from nicu_arm.learning.test_sets import dense_set, fixed_set
 from nicu_arm.learning.update_worker import (
     POLL_BEFORE_BLOCKING_S,
     UpdateWorker,

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from nicu_arm.errors import MarkerNotSeenError
-from nicu_arm.learning.environment import GuardedArm
+from nicu_arm.learning.babbling_arm import GuardedArm
 from nicu_arm.robot_config import RobotConfig, load_robot
 from nicu_arm.simulator.hardware import VirtualHardware, create_virtual_hardware
 from nicu_arm.vision.markers import MarkerSpec

@@ -15,9 +15,9 @@ Libraries do not print: progress goes to the callback.
 
 Faults: :meth:`BabblingRun.fault_counts` counts the faults seen by kind over the whole run
 (resumes included): ``skipped_<Error>`` for samples not trained on (see
-:class:`~nicu_arm.learning.environment.GuardedArm`), plus whatever the arm reports through an
+:class:`~nicu_arm.learning.babbling_arm.GuardedArm`), plus whatever the arm reports through an
 optional ``fault_counts()`` method (bus retries, power losses, cool-downs: see
-:class:`~nicu_arm.learning.arm_adapter.LearnedJoints`). They go into ``checkpoint.npz``, the
+:class:`~nicu_arm.learning.learned_joints.LearnedJoints`). They go into ``checkpoint.npz``, the
 summary ``checkpoint.json`` and the job's ``run.json``.
 """
 
@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from nicu_arm.atomic import atomic_write_bytes
-from nicu_arm.learning.environment import BabblingArm, GuardedArm
+from nicu_arm.learning.babbling_arm import BabblingArm, GuardedArm
 from nicu_arm.learning.evaluation import ErrorStats, Evaluator, LearningCurve
 from nicu_arm.learning.methods import Method, make_method
 from nicu_arm.learning.model import save_model

@@ -40,7 +40,7 @@ replay over all history keeps every region in training.
 
 **Commands one update behind.** A goal path's command comes from the inverse network as it was
 before the update on the latest sample (a copy taken before each update), so no command waits for
-an update: with the update worker (:meth:`DefaultMethod.use_update_worker`) every update runs while
+an update: with the update worker (:meth:`PathBabbling.use_update_worker`) every update runs while
 the arm makes the next move, on the other core. One update of the ~10,000 a 10,000-sample run
 makes is a small change of ``G`` (a learning rate of 0.002 on one minibatch); the learning
 results are the same within the spread of seeds (measured below: "commands up to date" is the
@@ -85,17 +85,17 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from nicu_arm.learning.environment import GuardedArm, Sample
+from nicu_arm.learning.babbling_arm import GuardedArm, Sample
 from nicu_arm.learning.methods.base import Method
 from nicu_arm.learning.mlp import MLP, Adam
 from nicu_arm.learning.normalization import joints_from_unit, unit_from_joints
 from nicu_arm.learning.replay import ReplayBuffer
 from nicu_arm.learning.update_worker import UpdateWorker
 
-__all__ = ["DefaultMethod"]
+__all__ = ["PathBabbling"]
 
 
-class DefaultMethod(Method):
+class PathBabbling(Method):
     """Distal-teacher goal babbling along bounded-step paths (see module docstring)."""
 
     name = "default"

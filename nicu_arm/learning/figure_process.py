@@ -2,9 +2,9 @@
 
 Importing matplotlib takes about 0.3 s and a first figure sets up fonts and text for another
 0.1 s. A :class:`Plotter` forks a process as a babble starts; it imports
-:mod:`nicu_arm.learning.plots` (matplotlib) and draws a throw-away figure at once, on the other
+:mod:`nicu_arm.learning.figures` (matplotlib) and draws a throw-away figure at once, on the other
 core, and then waits for plot jobs. At the end of the run the main process hands it the jobs
-(``plots`` function names and their arguments), writes the weights meanwhile, and waits for the
+(``figures`` function names and their arguments), writes the weights meanwhile, and waits for the
 files. The plotter runs at a lower priority (:data:`NICENESS`): loading matplotlib takes the
 core the update worker needs (the first 300 samples of a 10,000-sample babble took 1.0 s instead
 of 0.6 s at the same priority). The plotter draws one job itself and each other one in a forked
@@ -31,7 +31,7 @@ NICENESS = 10
 """How much lower the plotter's priority is than the main process's (``os.nice`` increment)."""
 
 PlotJob = tuple[str, tuple[Any, ...], dict[str, Any]]
-"""A plot to draw: the name of a :mod:`nicu_arm.learning.plots` function, its arguments and
+"""A plot to draw: the name of a :mod:`nicu_arm.learning.figures` function, its arguments and
 keywords."""
 
 
@@ -42,10 +42,10 @@ def plotter_available() -> bool:
 
 def draw_here(jobs: list[PlotJob]) -> None:
     """Draw ``jobs`` in this process."""
-    from nicu_arm.learning import plots  # matplotlib, only when there is something to draw
+    from nicu_arm.learning import figures  # matplotlib, only when there is something to draw
 
     for name, args, kwargs in jobs:
-        getattr(plots, name)(*args, **kwargs)
+        getattr(figures, name)(*args, **kwargs)
 
 
 class Plotter:

@@ -115,7 +115,7 @@ def test_terminal_guide_prompts_and_shows_the_live_table() -> None:
     import io
     import os
 
-    from nicu_arm.calibrate import JointSpan
+    from nicu_arm.calibration_procedure import JointSpan
     from nicu_arm.cli.calibrate import TerminalGuide
 
     robot = load_robot("nicu")

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from nicu_arm.cli import main
-from nicu_arm.learning.methods import default as default_method
+from nicu_arm.learning.methods import path_babbling as default_method
 from nicu_arm.learning.model import load_model
 from nicu_arm.learning.update_worker import UpdateWorker, worker_available
 

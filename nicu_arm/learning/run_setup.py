@@ -25,10 +25,10 @@ import numpy as np
 
 from nicu_arm.atomic import atomic_write_text
 from nicu_arm.kinematics import Kinematics
+from nicu_arm.learning.babbling_run import BabblingRun
 from nicu_arm.learning.evaluation import Evaluator, errors_mm
-from nicu_arm.learning.plotter import PlotJob, Plotter, draw_here
-from nicu_arm.learning.run import BabblingRun
-from nicu_arm.learning.test_sets import dense_set, fixed_set
+from nicu_arm.learning.figure_process import PlotJob, Plotter, draw_here
+from nicu_arm.learning.goal_sets import dense_set, fixed_set
 from nicu_arm.paths import runs_dir
 from nicu_arm.robot_config import RobotConfig
 

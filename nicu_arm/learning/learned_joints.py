@@ -5,7 +5,7 @@ gripper) stay at home. Exploration targets are **saturated** at the safety limit
 rejected, and the hand position the Arm senses is all that comes back.
 
 Fault policy (what the learner does when a move fails; see also
-:class:`~nicu_arm.learning.environment.GuardedArm`, which skips the sample and counts it):
+:class:`~nicu_arm.learning.babbling_arm.GuardedArm`, which skips the sample and counts it):
 
 - **Overheating** (the watchdog's :class:`~nicu_arm.safety.TemperatureLimitError` or a servo's
   :class:`~hal.errors.OverheatingError`): cool down. Torque off, then wait (the Arm's wait:
@@ -37,7 +37,7 @@ _log = logging.getLogger(__name__)
 
 
 class LearnedJoints:
-    """A :class:`~nicu_arm.learning.environment.BabblingArm` over an :class:`Arm`.
+    """A :class:`~nicu_arm.learning.babbling_arm.BabblingArm` over an :class:`Arm`.
 
     ``joint_ranges`` are the safety limits (config ∩ calibration) of the learned joints,
     ``home`` the robot config's home posture of those joints, both in radians. Cool-down and
