@@ -37,7 +37,14 @@ from nicu_arm.errors import SimulatorError, UsageError
 from nicu_arm.paths import calibration_path
 from nicu_arm.robot_config import RobotConfig
 from nicu_arm.safety import SafetyPolicy
-from nicu_arm.sensors import HandSensor, SensorContext, SensorKind, build_sensor, sensor_kind
+from nicu_arm.sensors import (
+    HandSensor,
+    SensorContext,
+    SensorKind,
+    build_sensor,
+    check_installed,
+    sensor_kind,
+)
 from nicu_arm.simulator import is_sim_port
 
 if TYPE_CHECKING:
@@ -227,8 +234,10 @@ def open_session(
     calibration. ``sensor`` names the hand sensor (default: the backend's own).
     """
     asked = None if sensor is None else sensor_kind(sensor)
-    if asked is not None and asked.needs_simulator and not is_sim_port(port):
-        raise UsageError(f"--sensor {asked.name} needs the simulator, not --port {port}")
+    if asked is not None:
+        if asked.needs_simulator and not is_sim_port(port):
+            raise UsageError(f"--sensor {asked.name} needs the simulator, not --port {port}")
+        check_installed(asked)
     with Bus.open(
         port,
         robot.bus.baudrate,

@@ -15,7 +15,6 @@ written atomically; each carries the robot name and servo IDs it belongs to.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
@@ -27,7 +26,7 @@ import yaml
 from hal.control_table import control_table
 from hal.errors import ConfigError
 from hal.units import radians_to_ticks_exact, ticks_to_radians
-from hal.yaml_documents import load_document
+from hal.yaml_documents import load_mapping, parse_document
 from nicu_arm.atomic import atomic_write_text
 from nicu_arm.errors import CalibrationError
 from nicu_arm.robot_config import RobotConfig
@@ -79,7 +78,7 @@ class Calibration:
 
     robot: str
     backend: str
-    joints: Mapping[str, JointCalibration]
+    joints: dict[str, JointCalibration]
     created: str = ""
 
     def joint(self, name: str) -> JointCalibration:
@@ -119,14 +118,7 @@ class Calibration:
             "backend": self.backend,
             "created": self.created,
             "joints": {
-                name: {
-                    "servo_id": j.servo_id,
-                    "zero_tick": j.zero_tick,
-                    "direction": j.direction,
-                    "min_tick": j.min_tick,
-                    "max_tick": j.max_tick,
-                    "ticks_per_revolution": j.ticks_per_revolution,
-                }
+                name: {key: value for key, value in dataclasses.asdict(j).items() if key != "name"}
                 for name, j in self.joints.items()
             },
         }
@@ -156,28 +148,6 @@ def nominal_sim_calibration(robot: RobotConfig) -> Calibration:
     return Calibration(robot.name, "sim", joints)
 
 
-@dataclass(frozen=True)
-class _JointDocument:
-    """One joint of a calibration file: servo ID, ticks and direction (see JointCalibration)."""
-
-    servo_id: int
-    zero_tick: int
-    direction: int
-    min_tick: int
-    max_tick: int
-    ticks_per_revolution: int = 4096
-
-
-@dataclass(frozen=True)
-class _CalibrationDocument:
-    """A calibration file as written by :meth:`Calibration.save`."""
-
-    robot: str
-    backend: str
-    joints: dict[str, _JointDocument]
-    created: Any = ""  # an ISO time; YAML may read it as a datetime
-
-
 def load_calibration(path: str | Path) -> Calibration:
     """Read a calibration file; a missing file or bad field is a clear error."""
     text = str(path)
@@ -186,15 +156,18 @@ def load_calibration(path: str | Path) -> Calibration:
             f"no calibration at {text}",
             hint="run `nicu-arm calibrate` first (or pass --calibration FILE)",
         )
-    document = load_document(_CalibrationDocument, path)
-    joints: dict[str, JointCalibration] = {}
-    for name, raw in document.joints.items():
-        if raw.direction not in (1, -1):
+    document = load_mapping(path)
+    joints = document.get("joints")
+    if isinstance(joints, dict):  # a joint's name is its key in the file
+        for name, entry in joints.items():
+            if isinstance(entry, dict):
+                if "name" in entry:
+                    raise ConfigError(text, f"joints.{name}.name", "the joint's name is its key")
+                entry["name"] = name
+    if "created" in document:  # an ISO time; YAML may read it as a datetime
+        document["created"] = str(document["created"])
+    calibration = parse_document(Calibration, document, text)
+    for name, joint in calibration.joints.items():
+        if joint.direction not in (1, -1):
             raise ConfigError(text, f"joints.{name}.direction", "expected 1 or -1")
-        joints[name] = JointCalibration(name=name, **dataclasses.asdict(raw))
-    return Calibration(
-        robot=document.robot,
-        backend=document.backend,
-        joints=joints,
-        created=str(document.created),
-    )
+    return calibration

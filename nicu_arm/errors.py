@@ -25,6 +25,7 @@ __all__ = [
     "GoalFileError",
     "LoadLimitError",
     "MarkerNotSeenError",
+    "MissingExtraError",
     "ModelMismatchError",
     "MoveTimeoutError",
     "NicuArmError",
@@ -68,6 +69,11 @@ class UsageError(NicuArmError, ValueError):
 
 
 # -- calibration and configuration -------------------------------------------------------------
+
+
+class MissingExtraError(UsageError):
+    """What was asked for needs an optional part of nicu-arm that is not installed; the message
+    names the pip command that installs it."""
 
 
 class CalibrationError(NicuArmError):

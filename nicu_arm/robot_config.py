@@ -8,6 +8,7 @@ a config are URDF joint angles in degrees; register values are in register units
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -52,7 +53,8 @@ class ActuatorConfig:
 class JointConfig:
     """One servo-driven joint.
 
-    ``limits`` is the allowed [min, max] URDF joint angle in radians. ``direction`` is +1 when the
+    ``limits_deg`` is the allowed [min, max] URDF joint angle in degrees as written, ``limits``
+    the same in radians. ``direction`` is +1 when the
     URDF angle grows with the tick count, -1 when the servo is mounted the other way round.
     ``sim_mounting_offset`` is the tick at which the URDF joint is at zero in the simulator only.
     ``actuator`` is the joint's own drive, or ``None`` when the servo's motor turns it.
@@ -64,9 +66,15 @@ class JointConfig:
     urdf_joint: str
     direction: int
     sim_mounting_offset: int
-    limits: tuple[float, float]
+    limits_deg: tuple[float, float]
     learn: bool
     actuator: ActuatorConfig | None = None
+
+    @functools.cached_property
+    def limits(self) -> tuple[float, float]:
+        """The allowed [min, max] URDF joint angle, radians."""
+        low, high = self.limits_deg
+        return (math.radians(low), math.radians(high))
 
     @property
     def physics(self) -> ServoPhysics:
@@ -98,7 +106,8 @@ class BusConfig:
 class SafetyConfig:
     """Limits the safety layer enforces on every move.
 
-    ``max_step`` in radians per command and joint; ``moving_speed`` and ``torque_limit`` in
+    ``max_step_deg`` in degrees per command and joint as written, :attr:`max_step` the same in
+    radians; ``moving_speed`` and ``torque_limit`` in
     the units of the speed cap and torque cap registers (:mod:`hal.register_roles`: Moving Speed
     and Torque Limit on Protocol 1.0, Profile Velocity and Goal PWM on 2.0; speed 0 = no cap);
     load in percent of the torque limit, temperature in °C, voltages in volts;
@@ -106,17 +115,22 @@ class SafetyConfig:
     stops the arm.
     """
 
-    max_step: float
+    max_step_deg: float
     moving_speed: int
     serial_moving_speed: int
     torque_limit: int
     max_load_percent: float
-    load_trip_time: float
+    load_trip_time: float = field(metadata={"yaml": "load_trip_time_s"})
     max_temperature_c: float
     min_voltage_v: float
     max_voltage_v: float
     profile_acceleration: int = 0
     """Protocol 2.0 only: Profile Acceleration for moves (214.577 rev/min² units, 0 = none)."""
+
+    @functools.cached_property
+    def max_step(self) -> float:
+        """The largest change of a joint per command, radians."""
+        return math.radians(self.max_step_deg)
 
 
 @dataclass(frozen=True)
@@ -180,22 +194,7 @@ def robot_config_path(name_or_path: str | Path) -> Path:
     )
 
 
-@dataclass(frozen=True)
-class _JointDocument:
-    """One entry of ``joints:`` as written (angles in degrees)."""
-
-    name: str
-    servo_id: int
-    model: str
-    urdf_joint: str
-    direction: int
-    sim_mounting_offset: int
-    limits_deg: tuple[float, float]
-    learn: bool
-    actuator: ActuatorConfig | None = None
-
-
-def _actuator(raw: ActuatorConfig, model: str, path: str, where: str) -> ActuatorConfig:
+def _check_actuator(raw: ActuatorConfig, model: str, path: str, where: str) -> None:
     if not raw.stall_torque_nm > 0:
         raise ConfigError(
             path, f"{where}stall_torque_nm", f"expected > 0 N*m, got {raw.stall_torque_nm}"
@@ -209,23 +208,6 @@ def _actuator(raw: ActuatorConfig, model: str, path: str, where: str) -> Actuato
             f"expected > 0 and at most {top:.1f} rpm ({model}'s Present Speed range), "
             f"got {raw.no_load_speed_rpm}",
         )
-    return raw
-
-
-@dataclass(frozen=True)
-class _SafetyDocument:
-    """``safety:`` as written (see :class:`SafetyConfig` for the units)."""
-
-    max_step_deg: float
-    moving_speed: int
-    serial_moving_speed: int
-    torque_limit: int
-    max_load_percent: float
-    load_trip_time_s: float
-    max_temperature_c: float
-    min_voltage_v: float
-    max_voltage_v: float
-    profile_acceleration: int = 0
 
 
 @dataclass(frozen=True)
@@ -237,17 +219,17 @@ class _RobotDocument:
     base_link: str
     hand_link: str
     bus: BusConfig
-    joints: list[_JointDocument]
+    joints: list[JointConfig]
     home_deg: dict[str, float]
     eeprom: dict[str, int]
-    safety: _SafetyDocument
+    safety: SafetyConfig
     description: str = ""
     zero_pose: str = "every joint at URDF zero"
     evaluation: EvaluationConfig = field(default_factory=EvaluationConfig)
     camera: CameraConfig | None = None
 
 
-def _joint(raw: _JointDocument, path: str, index: int, protocol: float) -> JointConfig:
+def _joint(raw: JointConfig, path: str, index: int, protocol: float) -> JointConfig:
     where = f"joints[{index}]."
     if raw.model not in known_models():
         known = ", ".join(known_models())
@@ -270,22 +252,12 @@ def _joint(raw: _JointDocument, path: str, index: int, protocol: float) -> Joint
     low, high = raw.limits_deg
     if low >= high:
         raise ConfigError(path, f"{where}limits_deg", f"min must be below max, got {[low, high]}")
-    return JointConfig(
-        name=raw.name,
-        servo_id=raw.servo_id,
-        model=raw.model,
-        urdf_joint=raw.urdf_joint,
-        direction=raw.direction,
-        sim_mounting_offset=raw.sim_mounting_offset,
-        limits=(math.radians(low), math.radians(high)),
-        learn=raw.learn,
-        actuator=None
-        if raw.actuator is None
-        else _actuator(raw.actuator, raw.model, path, f"{where}actuator."),
-    )
+    if raw.actuator is not None:
+        _check_actuator(raw.actuator, raw.model, path, f"{where}actuator.")
+    return raw
 
 
-def _check_caps(safety: _SafetyDocument, joints: tuple[JointConfig, ...], path: str) -> None:
+def _check_caps(safety: SafetyConfig, joints: tuple[JointConfig, ...], path: str) -> None:
     """The speed and torque caps fit the registers that carry them on every joint's model."""
     for field_name, value in (
         ("moving_speed", safety.moving_speed),
@@ -305,21 +277,6 @@ def _check_caps(safety: _SafetyDocument, joints: tuple[JointConfig, ...], path: 
                     f"safety.{field_name}",
                     f"{value} is outside {name} 0..{high} of {joint.model} (joints[{index}])",
                 )
-
-
-def _safety(raw: _SafetyDocument) -> SafetyConfig:
-    return SafetyConfig(
-        max_step=math.radians(raw.max_step_deg),
-        moving_speed=raw.moving_speed,
-        serial_moving_speed=raw.serial_moving_speed,
-        torque_limit=raw.torque_limit,
-        max_load_percent=raw.max_load_percent,
-        load_trip_time=raw.load_trip_time_s,
-        max_temperature_c=raw.max_temperature_c,
-        min_voltage_v=raw.min_voltage_v,
-        max_voltage_v=raw.max_voltage_v,
-        profile_acceleration=raw.profile_acceleration,
-    )
 
 
 def _home(document: _RobotDocument, joints: tuple[JointConfig, ...], path: str) -> dict[str, float]:
@@ -381,7 +338,7 @@ def load_robot(name_or_path: str | Path) -> RobotConfig:
         joints=joints,
         home=_home(document, joints, text),
         eeprom=dict(document.eeprom),
-        safety=_safety(document.safety),
+        safety=document.safety,
         zero_pose=document.zero_pose,
         evaluation=document.evaluation,
         camera=None if document.camera is None else check_camera(document.camera, text),

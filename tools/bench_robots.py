@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from nicu_arm.learning.run_setup import ground_truth
-from nicu_arm.robot_config import load_robot
+from nicu_arm.robot_config import known_robots, load_robot
 
 CLI = [sys.executable, "-m", "nicu_arm"]
 
@@ -157,7 +157,10 @@ def _format_reach(robot: str, mode: str, result: dict[str, Any]) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
-        "--robots", nargs="+", default=["nicu", "suralp", "planar5", "omx", "nicu-mx2"]
+        "--robots",
+        nargs="+",
+        default=known_robots(),
+        help="robot names (default: every shipped robot)",
     )
     parser.add_argument("--samples", nargs="+", type=int, default=[10000])
     parser.add_argument("--seed", type=int, default=0)

@@ -20,6 +20,7 @@ from nicu_arm.cli.options import (
     world_port,
 )
 from nicu_arm.errors import CameraError, UsageError
+from nicu_arm.extras import require_extra
 from nicu_arm.robot_config import RobotConfig
 from nicu_arm.simulator import is_sim_port
 
@@ -87,6 +88,7 @@ def _report(text: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    require_extra("camera", "calibrate-camera")
     from nicu_arm.vision.camera_files import camera_path, intrinsics_path
 
     robot, port = robot_and_port(args)

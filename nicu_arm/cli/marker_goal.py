@@ -18,6 +18,7 @@ import numpy as np
 from nicu_arm.backends import Session
 from nicu_arm.cli.options import seeing_sensors, sees_markers
 from nicu_arm.errors import UsageError
+from nicu_arm.extras import require_extra
 from nicu_arm.robot_config import RobotConfig
 from nicu_arm.simulator import is_sim_port
 
@@ -81,6 +82,7 @@ def check_marker_arguments(
             raise UsageError(f"--target-at {args.target_at} is not a finite point (metres)")
     if robot.camera is None:
         raise UsageError(f"robot {robot.name!r} has no camera: add a camera: section to its config")
+    require_extra("camera", "--marker")
     from nicu_arm.vision.markers import MarkerSpec  # OpenCV, only when seeing
 
     hand = robot.camera.marker

@@ -8,10 +8,19 @@ backends ask this registry, never a sensor's name.
 from __future__ import annotations
 
 from nicu_arm.errors import UsageError
+from nicu_arm.extras import require_extra
 from nicu_arm.sensors import camera, kinematic, world
 from nicu_arm.sensors.kind import HandSensor, SensorContext, SensorKind
 
-__all__ = ["SENSORS", "HandSensor", "SensorContext", "SensorKind", "build_sensor", "sensor_kind"]
+__all__ = [
+    "SENSORS",
+    "HandSensor",
+    "SensorContext",
+    "SensorKind",
+    "build_sensor",
+    "check_installed",
+    "sensor_kind",
+]
 
 SENSORS: dict[str, SensorKind] = {
     kind.name: kind for kind in (world.KIND, kinematic.KIND, camera.KIND)
@@ -27,9 +36,16 @@ def sensor_kind(name: str) -> SensorKind:
     return kind
 
 
+def check_installed(kind: SensorKind) -> None:
+    """A usage error naming the pip command if the optional part ``kind`` needs is missing."""
+    if kind.extra is not None:
+        require_extra(kind.extra, f"--sensor {kind.name}")
+
+
 def build_sensor(kind: SensorKind, context: SensorContext) -> HandSensor:
     """Build the sensor ``kind`` for ``context``; a usage error if it needs the simulator on a
-    real bus, naming the sensors a real arm has."""
+    real bus (naming the sensors a real arm has) or an extra that is not installed."""
+    check_installed(kind)
     if kind.needs_simulator and context.simulator is None:
         real = [name for name, other in SENSORS.items() if not other.needs_simulator]
         raise UsageError(

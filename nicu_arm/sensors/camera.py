@@ -26,4 +26,5 @@ KIND = SensorKind(
     "not seen is skipped and counted",
     _build,
     sees_markers=True,
+    extra="camera",
 )

@@ -46,6 +46,7 @@ class SensorKind:
     ``needs_simulator``: only the simulator has it. ``reports_truth``: it reports the simulated
     world's own hand, so an error it measures is the true error. ``sees_markers``: it sees the
     hand's marker in a camera picture (``--marker`` goals and ``--render`` of its view need one).
+    ``extra`` names the optional part of nicu-arm it needs (:mod:`nicu_arm.extras`), if any.
     ``build`` makes the sensor; it may import heavy libraries (OpenCV) only when called.
     """
 
@@ -55,3 +56,4 @@ class SensorKind:
     needs_simulator: bool = False
     reports_truth: bool = False
     sees_markers: bool = False
+    extra: str | None = None

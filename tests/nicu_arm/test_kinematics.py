@@ -13,10 +13,10 @@ from hypothesis import strategies as st
 
 from hal.errors import ConfigError
 from nicu_arm.kinematics import Kinematics, rpy_matrix, rpy_of_matrix
-from nicu_arm.robot_config import RobotConfig, load_robot
+from nicu_arm.robot_config import RobotConfig, known_robots, load_robot
 from urdf import URDF_DIR
 
-ROBOTS = ["nicu", "suralp", "planar5"]
+ROBOTS = known_robots()
 
 
 @pytest.fixture(params=ROBOTS)

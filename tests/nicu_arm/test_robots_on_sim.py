@@ -12,7 +12,7 @@ from nicu_arm.cli import main
 from nicu_arm.learning.goal_sets import dense_set
 from nicu_arm.learning.model import load_model
 from nicu_arm.learning.run_setup import ground_truth
-from nicu_arm.robot_config import load_robot
+from nicu_arm.robot_config import known_robots, load_robot
 
 SAMPLES = 1500
 """A short babble: enough to learn the coarse map, a few seconds of simulation per robot."""
@@ -46,7 +46,7 @@ def _reach_summary(
     return next(line for line in lines if line.get("summary"))
 
 
-@pytest.mark.parametrize("robot_name", ["nicu", "suralp", "planar5", "omx", "nicu-mx2"])
+@pytest.mark.parametrize("robot_name", known_robots())
 def test_short_babble_makes_progress_and_reach_works_after_it(
     robot_name: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
