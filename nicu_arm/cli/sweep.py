@@ -15,8 +15,8 @@ from nicu_arm.errors import SpaceError, UsageError
 from nicu_arm.learning.methods import METHODS
 from nicu_arm.robot_config import load_robot
 from nicu_arm.sweep import engines
-from nicu_arm.sweep.choices import OBJECTIVES, SAMPLERS
-from nicu_arm.sweep.trial import ARMS
+from nicu_arm.sweep.choices import BACKENDS, DEFAULT_BACKEND, OBJECTIVES, SAMPLERS
+from nicu_arm.sweep.security import INSECURE_WARNING
 
 if TYPE_CHECKING:
     from nicu_arm.sweep.space import Space
@@ -53,8 +53,13 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help=f"movements per run (default: {DEFAULT_SAMPLES})",
     )
     parser.add_argument(
-        "--seeds", type=int, nargs="+", default=[0], help="seeds of every trial (default: 0)"
+        "--seed",
+        type=int,
+        nargs="+",
+        metavar="SEED",
+        help="random seed(s): every trial trains once per seed (default: 0)",
     )
+    parser.add_argument("--seeds", type=int, nargs="+", help=argparse.SUPPRESS)  # deprecated
     parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="study directory")
     space = parser.add_mutually_exclusive_group(required=True)
     space.add_argument(
@@ -85,18 +90,13 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         metavar="N",
         help="samples between tests (default: samples/25, 2,000 of 50,000 as in the thesis)",
     )
-    arm = parser.add_mutually_exclusive_group()
-    arm.add_argument(
-        "--arm",
-        choices=ARMS,
-        default="kinematic",
-        help="kinematic: the robot's URDF forward kinematics (default, fast); sim: the simulator",
-    )
-    arm.add_argument(
+    parser.add_argument(
         "--backend",
-        choices=["sim"],
-        help="--backend sim: the full simulator behind the virtual bus (same as --arm sim)",
+        choices=BACKENDS,
+        help="what the runs move: kinematic, the robot's URDF forward kinematics (the default; "
+        "thousands of samples/s); sim, the in-process simulator behind the virtual bus",
     )
+    parser.add_argument("--arm", choices=BACKENDS, help=argparse.SUPPRESS)  # deprecated
     parser.add_argument(
         "--workers",
         type=int,
@@ -105,10 +105,17 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     where = parser.add_mutually_exclusive_group()
     where.add_argument(
-        "--dask-scheduler", metavar="ADDRESS", help="run on a Dask cluster, e.g. tcp://host:8786"
+        "--dask-scheduler",
+        metavar="ADDRESS",
+        help="run on a running Dask scheduler, e.g. tls://host:8786 (with --tls-ca-file, "
+        "--tls-cert, --tls-key)",
     )
     where.add_argument(
-        "--cluster", choices=engines.CLUSTERS, help="start a Dask cluster through dask-jobqueue"
+        "--cluster",
+        choices=engines.CLUSTERS,
+        help="start a Dask cluster through dask-jobqueue: TLS with credentials made for this "
+        "sweep, kept in a directory only you can read in DIR (or --cluster-option "
+        "shared_temp_directory=PATH) that the batch jobs' nodes must see",
     )
     parser.add_argument(
         "--cluster-option",
@@ -118,6 +125,16 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="for --cluster, once per option: cores=4, memory=8GB, walltime=02:00:00, "
         "queue=normal, account=NAME (passed to dask-jobqueue)",
     )
+    tls = parser.add_argument_group("TLS for --dask-scheduler tls://HOST:PORT")
+    tls.add_argument("--tls-ca-file", type=Path, metavar="FILE", help="the cluster's CA (PEM)")
+    tls.add_argument("--tls-cert", type=Path, metavar="FILE", help="this client's certificate")
+    tls.add_argument("--tls-key", type=Path, metavar="FILE", help="its private key (mode 0600)")
+    parser.add_argument(
+        "--insecure",
+        action="store_true",
+        help="plain tcp:// without credentials for --cluster or --dask-scheduler: anyone who "
+        "can reach the scheduler can run code as you",
+    )
     add_progress_argument(parser)
     parser.set_defaults(run=run)
 
@@ -125,12 +142,44 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 def _engine(args: argparse.Namespace) -> AbstractContextManager[engines.Engine]:
     if args.cluster_option and not args.cluster:
         raise UsageError("--cluster-option needs --cluster slurm|pbs")
+    tls_files = [args.tls_ca_file, args.tls_cert, args.tls_key]
+    if any(f is not None for f in tls_files) and not args.dask_scheduler:
+        raise UsageError("--tls-ca-file, --tls-cert and --tls-key are for --dask-scheduler tls://")
+    if args.insecure and not (args.dask_scheduler or args.cluster):
+        raise UsageError(
+            "--insecure is for --dask-scheduler or --cluster; local workers use no network"
+        )
     if args.dask_scheduler:
-        return engines.dask_scheduler(args.dask_scheduler)
+        from nicu_arm.sweep.security import client_security
+
+        security = client_security(
+            args.dask_scheduler, args.tls_ca_file, args.tls_cert, args.tls_key, args.insecure
+        )
+        return engines.dask_scheduler(args.dask_scheduler, security)
     if args.cluster:
         options = engines.parse_options(args.cluster_option)
-        return engines.batch_cluster(args.cluster, args.workers, options)
+        return engines.batch_cluster(
+            args.cluster, args.workers, options, args.out, insecure=args.insecure
+        )
     return engines.local(args.workers)
+
+
+def _deprecated(old: str, new: str) -> None:
+    print(f"warning: {old} is deprecated and will be removed; use {new}", file=sys.stderr)
+
+
+def _seeds_and_backend(args: argparse.Namespace) -> tuple[tuple[int, ...], str]:
+    """``--seed``/``--backend``, from the deprecated ``--seeds``/``--arm`` when given."""
+    if args.seeds is not None:
+        if args.seed is not None:
+            raise UsageError("--seeds is the old spelling of --seed: give only --seed")
+        _deprecated("--seeds", "--seed (the same list)")
+    if args.arm is not None:
+        if args.backend is not None and args.backend != args.arm:
+            raise UsageError("--arm is the old spelling of --backend: give only --backend")
+        _deprecated("--arm", f"--backend {args.arm}")
+    seeds = args.seed or args.seeds or [0]
+    return tuple(seeds), args.backend or args.arm or DEFAULT_BACKEND
 
 
 def _space(args: argparse.Namespace) -> Space:
@@ -162,12 +211,15 @@ def run(args: argparse.Namespace) -> int:
     space = _space(args)  # a SpaceError is a usage error: exit 2
     robot_name = args.robot or DEFAULT_ROBOT
     robot = load_robot(robot_name)
+    seeds, backend = _seeds_and_backend(args)
+    if args.insecure:
+        print(INSECURE_WARNING, file=sys.stderr)
     setup = Setup(
         robot=robot_name,
-        arm="sim" if args.backend else args.arm,
+        arm=backend,
         method=args.method,
         samples=args.samples,
-        seeds=tuple(args.seeds),
+        seeds=seeds,
         objective=args.objective,
         test_every=args.test_every,
     )
@@ -181,6 +233,8 @@ def run(args: argparse.Namespace) -> int:
             f"{len(setup.seeds)} seed(s) x {setup.samples} samples; {engine.where}; study in {out}",
             flush=True,
         )
+        if engine.dashboard:
+            print(engine.dashboard, flush=True)
         with ProgressReporter(
             args.progress, total, description="sweep", unit="trial", interval_s=0.0
         ) as bar:

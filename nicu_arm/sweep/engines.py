@@ -5,10 +5,14 @@ flight; the study loop (:mod:`nicu_arm.sweep.study`) is the same for all of them
 
 * :func:`local` — a pool of ``workers`` local processes (``spawn``: every worker starts clean).
 * :func:`dask_scheduler` — the workers of a running ``distributed`` scheduler at ``address``
-  (``tcp://host:8786``); they must have ``nicu-arm`` installed.
+  (``tls://host:8786`` with the client's credentials); they must have ``nicu-arm`` installed.
 * :func:`batch_cluster` — starts a SLURM or PBS cluster through ``dask-jobqueue``; ``options``
   go to ``SLURMCluster``/``PBSCluster`` (``cores``, ``memory``, ``queue``, ``walltime``,
-  ``account``, ...), then ``workers`` jobs are requested.
+  ``account``, ...), then ``workers`` jobs are requested. Scheduler and workers speak TLS with
+  credentials made for this sweep (:mod:`nicu_arm.sweep.security`) unless ``insecure``.
+
+The local pool talks to its processes through pipes and opens no network port. Every
+dashboard listens on 127.0.0.1 only.
 
 The Dask engines need the optional extra: ``pip install "nicu-arm[cluster]"``.
 """
@@ -18,24 +22,31 @@ from __future__ import annotations
 import multiprocessing
 from collections.abc import Iterator
 from concurrent.futures import Executor, ProcessPoolExecutor
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
+from urllib.parse import urlsplit
 
 from nicu_arm.errors import EngineError
+from nicu_arm.sweep.security import DASHBOARD_HOST, dashboard_hint, fresh_credentials
 
 __all__ = ["CLUSTERS", "Engine", "batch_cluster", "dask_scheduler", "local"]
 
 CLUSTERS = ("slurm", "pbs")
+DASHBOARD_PORT = 8787
+"""The batch cluster's dashboard port on 127.0.0.1 (Dask takes a free one when it is busy)."""
 
 
 @dataclass(frozen=True)
 class Engine:
-    """An executor for :func:`nicu_arm.sweep.trial.run_job` and its useful parallelism."""
+    """An executor for :func:`nicu_arm.sweep.trial.run_job` and its useful parallelism;
+    ``dashboard`` says where the engine's dashboard is, if it has one."""
 
     executor: Executor
     slots: int
     where: str
+    dashboard: str | None = None
 
 
 @contextmanager
@@ -49,7 +60,7 @@ def local(workers: int) -> Iterator[Engine]:
         yield Engine(pool, workers, f"{workers} local worker process(es)")
     except BaseException:  # interrupted or failed: do not wait for the runs in flight
         pool.shutdown(wait=False, cancel_futures=True)
-        for process in list(getattr(pool, "_processes", {}).values()):
+        for process in list((getattr(pool, "_processes", None) or {}).values()):
             process.terminate()
         raise
     pool.shutdown()
@@ -71,11 +82,12 @@ def _threads(client: Any) -> int:
 
 
 @contextmanager
-def dask_scheduler(address: str, timeout_s: float = 30.0) -> Iterator[Engine]:
-    """The workers of the Dask scheduler at ``address``."""
+def dask_scheduler(address: str, security: Any = None, timeout_s: float = 30.0) -> Iterator[Engine]:
+    """The workers of the Dask scheduler at ``address``, reached with ``security`` (a
+    ``distributed.Security``, see :func:`nicu_arm.sweep.security.client_security`)."""
     distributed = _distributed()
     try:
-        client = distributed.Client(address, timeout=timeout_s)
+        client = distributed.Client(address, security=security, timeout=timeout_s)
     except (OSError, TimeoutError) as error:
         raise EngineError(f"cannot reach the Dask scheduler at {address}: {error}") from None
     with client:
@@ -101,9 +113,25 @@ def parse_options(pairs: list[str]) -> dict[str, Any]:
     return options
 
 
+def _dashboard_port(cluster: Any) -> int | None:
+    link = getattr(cluster, "dashboard_link", None)
+    return urlsplit(link).port if link else None
+
+
 @contextmanager
-def batch_cluster(kind: str, workers: int, options: dict[str, Any]) -> Iterator[Engine]:
-    """A ``dask-jobqueue`` cluster of ``kind`` (``slurm`` or ``pbs``) with ``workers`` jobs."""
+def batch_cluster(
+    kind: str,
+    workers: int,
+    options: dict[str, Any],
+    credentials_in: Path,
+    insecure: bool = False,
+) -> Iterator[Engine]:
+    """A ``dask-jobqueue`` cluster of ``kind`` (``slurm`` or ``pbs``) with ``workers`` jobs.
+
+    Unless ``insecure``, scheduler and workers speak ``tls://`` with fresh credentials whose
+    workers' copy lives in a new 0700 directory in ``credentials_in`` (or in the option
+    ``shared_temp_directory``), a directory the batch jobs' nodes must see.
+    """
     if kind not in CLUSTERS:
         raise EngineError(f"unknown cluster {kind!r}; choose one of {CLUSTERS}")
     distributed = _distributed()
@@ -114,12 +142,28 @@ def batch_cluster(kind: str, workers: int, options: dict[str, Any]) -> Iterator[
             'dask-jobqueue is not installed: pip install "nicu-arm[cluster]"'
         ) from None
     cls = getattr(dask_jobqueue, "SLURMCluster" if kind == "slurm" else "PBSCluster")
-    try:
-        cluster: Any = cls(**options)
-    except (TypeError, ValueError) as error:
-        raise EngineError(f"cannot set up the {kind} cluster: {error}") from None
-    with cluster:
+    options = dict(options)
+    parent = Path(options.pop("shared_temp_directory", credentials_in)).expanduser()
+    options["scheduler_options"] = {"dashboard_address": f"{DASHBOARD_HOST}:{DASHBOARD_PORT}"}
+    options["worker_extra_args"] = ["--dashboard-address", f"{DASHBOARD_HOST}:0"]
+    with ExitStack() as stack:
+        if insecure:
+            options["protocol"] = "tcp://"
+        else:
+            security, shared = stack.enter_context(fresh_credentials(parent))
+            options.update(protocol="tls://", security=security, shared_temp_directory=str(shared))
+        try:
+            cluster: Any = stack.enter_context(cls(**options))
+        except (TypeError, ValueError) as error:
+            raise EngineError(f"cannot set up the {kind} cluster: {error}") from None
         cluster.scale(jobs=workers)
-        with distributed.Client(cluster) as client:
-            slots = max(workers * int(options.get("cores", 1)), _threads(client))
-            yield Engine(client.get_executor(), slots, f"{kind} cluster, {workers} job(s)")
+        client = stack.enter_context(distributed.Client(cluster))
+        slots = max(workers * int(options.get("cores", 1)), _threads(client))
+        port = _dashboard_port(cluster)
+        protocol = "plain tcp" if insecure else "TLS"
+        yield Engine(
+            client.get_executor(),
+            slots,
+            f"{kind} cluster, {workers} job(s), {protocol}",
+            dashboard_hint(port) if port else None,
+        )

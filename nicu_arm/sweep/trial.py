@@ -34,15 +34,15 @@ from nicu_arm.learning.kinematic_arms import UrdfArm
 from nicu_arm.learning.methods import make_method
 from nicu_arm.learning.run import BabblingRun
 from nicu_arm.robot_config import load_robot
+from nicu_arm.sweep.choices import BACKENDS
 
-__all__ = ["ARMS", "Job", "JobResult", "run_job"]
-
-ARMS = ("kinematic", "sim")
+__all__ = ["Job", "JobResult", "run_job"]
 
 
 @dataclass(frozen=True)
 class Job:
-    """What a worker needs: robot config name, arm kind, method, hyper-parameters, seed, budget.
+    """What a worker needs: robot config name, backend (``arm``: one of
+    :data:`~nicu_arm.sweep.choices.BACKENDS`), method, hyper-parameters, seed, budget.
 
     ``samples`` are successful movements; ``test_every`` samples between tests; ``settle`` the
     fraction of ``samples`` before which tests do not count towards ``mean_over_tests_mm``.
@@ -99,7 +99,7 @@ def _open_arm(job: Job, stack: ExitStack) -> BabblingArm:
         port = SimSpec(job.robot).port_string()
         session = stack.enter_context(open_session(robot, port))
         return LearnedJoints(session.arm)
-    raise ValueError(f"unknown arm {job.arm!r}; choose one of {ARMS}")
+    raise ValueError(f"unknown backend {job.arm!r}; choose one of {BACKENDS}")
 
 
 @functools.lru_cache(maxsize=8)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import os
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -13,6 +14,7 @@ from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 import optuna
+import psutil
 import pytest
 import yaml
 from optuna.trial import TrialState
@@ -209,3 +211,23 @@ def test_a_dead_worker_stops_the_sweep_and_fails_no_trial(tmp_path: Path) -> Non
     with pytest.raises(SweepError, match="run the same command"):
         run_sweep(tmp_path, setup, parse_grid("thesis", "hidden=0,5"), Engine(_DeadPool(), 2, ""))
     assert open_study(tmp_path).trials == []
+
+
+def _listening(process: psutil.Process) -> set[tuple[str, int]]:
+    """The inet addresses ``process`` listens on (TCP) or is bound to (UDP)."""
+    return {
+        (c.laddr.ip, c.laddr.port)
+        for c in process.net_connections(kind="inet")
+        if c.status == psutil.CONN_LISTEN or (c.type == socket.SOCK_DGRAM and c.laddr)
+    }
+
+
+def test_local_workers_open_no_network_port() -> None:
+    this = psutil.Process()
+    before = _listening(this)
+    with local(2) as engine:
+        pids = {engine.executor.submit(os.getpid).result() for _ in range(4)}
+        children = this.children(recursive=True)
+        assert pids <= {child.pid for child in children}
+        assert all(_listening(child) == set() for child in children)
+        assert _listening(this) == before
