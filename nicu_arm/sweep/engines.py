@@ -41,12 +41,14 @@ DASHBOARD_PORT = 8787
 @dataclass(frozen=True)
 class Engine:
     """An executor for :func:`nicu_arm.sweep.trial.run_job` and its useful parallelism;
-    ``dashboard`` says where the engine's dashboard is, if it has one."""
+    ``dashboard`` says where the engine's dashboard is and ``scheduler`` is the Dask
+    scheduler's address, if it has them."""
 
     executor: Executor
     slots: int
     where: str
     dashboard: str | None = None
+    scheduler: str | None = None
 
 
 @contextmanager
@@ -92,7 +94,8 @@ def dask_scheduler(address: str, security: Any = None, timeout_s: float = 30.0) 
         raise EngineError(f"cannot reach the Dask scheduler at {address}: {error}") from None
     with client:
         slots = _threads(client)
-        yield Engine(client.get_executor(), slots, f"Dask scheduler {address} ({slots} threads)")
+        where = f"Dask scheduler {address} ({slots} threads)"
+        yield Engine(client.get_executor(), slots, where, scheduler=address)
 
 
 def parse_options(pairs: list[str]) -> dict[str, Any]:
@@ -128,9 +131,9 @@ def batch_cluster(
 ) -> Iterator[Engine]:
     """A ``dask-jobqueue`` cluster of ``kind`` (``slurm`` or ``pbs``) with ``workers`` jobs.
 
-    Unless ``insecure``, scheduler and workers speak ``tls://`` with fresh credentials whose
-    workers' copy lives in a new 0700 directory in ``credentials_in`` (or in the option
-    ``shared_temp_directory``), a directory the batch jobs' nodes must see.
+    Unless ``insecure``, scheduler and workers speak ``tls://`` with fresh credentials kept in
+    a new 0700 directory in ``credentials_in`` (or in the option ``shared_temp_directory``), a
+    directory the batch jobs' nodes must see.
     """
     if kind not in CLUSTERS:
         raise EngineError(f"unknown cluster {kind!r}; choose one of {CLUSTERS}")
@@ -144,14 +147,23 @@ def batch_cluster(
     cls = getattr(dask_jobqueue, "SLURMCluster" if kind == "slurm" else "PBSCluster")
     options = dict(options)
     parent = Path(options.pop("shared_temp_directory", credentials_in)).expanduser()
-    options["scheduler_options"] = {"dashboard_address": f"{DASHBOARD_HOST}:{DASHBOARD_PORT}"}
-    options["worker_extra_args"] = ["--dashboard-address", f"{DASHBOARD_HOST}:0"]
+    import dask
+
+    configured: Any = dask.config.get  # the user's jobqueue.KIND.* settings are kept
+    options["scheduler_options"] = {
+        **(configured(f"jobqueue.{kind}.scheduler-options", None) or {}),
+        "dashboard_address": f"{DASHBOARD_HOST}:{DASHBOARD_PORT}",
+    }
+    options["worker_extra_args"] = [
+        *(configured(f"jobqueue.{kind}.worker-extra-args", None) or []),
+        *("--dashboard-address", f"{DASHBOARD_HOST}:0"),
+    ]
     with ExitStack() as stack:
         if insecure:
             options["protocol"] = "tcp://"
         else:
-            security, shared = stack.enter_context(fresh_credentials(parent))
-            options.update(protocol="tls://", security=security, shared_temp_directory=str(shared))
+            security = stack.enter_context(fresh_credentials(parent))
+            options.update(protocol="tls://", security=security)
         try:
             cluster: Any = stack.enter_context(cls(**options))
         except (TypeError, ValueError) as error:
@@ -161,9 +173,11 @@ def batch_cluster(
         slots = max(workers * int(options.get("cores", 1)), _threads(client))
         port = _dashboard_port(cluster)
         protocol = "plain tcp" if insecure else "TLS"
+        address = cluster.scheduler_address
         yield Engine(
             client.get_executor(),
             slots,
-            f"{kind} cluster, {workers} job(s), {protocol}",
+            f"{kind} cluster at {address}, {workers} job(s), {protocol}",
             dashboard_hint(port) if port else None,
+            address,
         )

@@ -6,12 +6,12 @@ lets anyone who can reach it run code as the sweep's user. Every Dask connection
 therefore ``tls://`` with a certificate on both ends, signed by the sweep's own authority:
 
 * :func:`fresh_credentials` — for ``--cluster slurm|pbs``: a new key and self-signed
-  certificate for this sweep only (:meth:`distributed.Security.temporary`, held in memory by
-  the scheduler and client). The batch jobs start later on other nodes, in fresh processes that
-  can read the credentials only from a file, so dask-jobqueue writes the workers' copy into
-  ``shared_temp_directory``: a new directory made by this module with mode 0700 on the shared
-  filesystem (by default inside the study directory), whose files are 0600; both go when the
-  sweep ends. A key made anew every sweep needs no revoking and is worth nothing afterwards.
+  certificate for this sweep only (made by :meth:`distributed.Security.temporary`). The batch
+  jobs start later on other nodes, in fresh processes that can read the credentials only from
+  a file, so they are written as key files of mode 0600 into a new directory of mode 0700 on
+  the shared filesystem (by default inside the study directory); the job scripts carry only
+  their paths, and the directory goes when the sweep ends. A key made anew every sweep needs
+  no revoking and is worth nothing afterwards.
 * :func:`client_security` — for ``--dask-scheduler tls://HOST:PORT``: the files the user made
   (``--tls-ca-file``, ``--tls-cert``, ``--tls-key``), or Dask's own configuration
   (``distributed.comm.tls.*``) when none is given.
@@ -24,6 +24,7 @@ over SSH).
 from __future__ import annotations
 
 import getpass
+import os
 import shutil
 import socket
 import stat
@@ -51,6 +52,8 @@ INSECURE_WARNING = (
     "credentials; anyone who can reach them can run code as you"
 )
 """The line printed when a sweep runs without TLS."""
+ROLES = ("client", "scheduler", "worker")
+"""The roles of a Dask cluster; a sweep's credentials serve all three."""
 CREDENTIALS_PREFIX = ".dask-tls-"
 """Name prefix of a sweep's credentials directory (mode 0700), removed when the sweep ends."""
 
@@ -136,12 +139,22 @@ def client_security(
     )
 
 
+def _write_private(path: Path, text: str) -> Path:
+    """Create ``path`` with mode 0600 (never a file that was there before) holding ``text``."""
+    descriptor = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    with os.fdopen(descriptor, "w", encoding="ascii") as stream:
+        stream.write(text)
+    return path
+
+
 @contextmanager
-def fresh_credentials(parent: Path) -> Iterator[tuple[Any, Path]]:
-    """A new ``Security.temporary()`` and a new 0700 directory in ``parent`` for the workers'
-    copy of it; the directory and what it holds are removed on exit."""
+def fresh_credentials(parent: Path) -> Iterator[Any]:
+    """A ``distributed.Security`` for every role with a new key and certificate, kept in
+    ``ca.pem``, ``cert.pem`` and ``key.pem`` (mode 0600) in a new directory (mode 0700) in
+    ``parent``; the directory and what it holds are removed on exit."""
+    security_class = _security_class()
     try:
-        security = _security_class().temporary()
+        made = security_class.temporary()
     except ImportError as error:
         raise EngineError(
             f'TLS credentials need the cryptography package: pip install "nicu-arm[cluster]" '
@@ -150,7 +163,18 @@ def fresh_credentials(parent: Path) -> Iterator[tuple[Any, Path]]:
     parent.mkdir(parents=True, exist_ok=True)
     directory = Path(tempfile.mkdtemp(prefix=CREDENTIALS_PREFIX, dir=parent))  # mode 0700
     try:
-        yield security, directory
+        ca = str(_write_private(directory / "ca.pem", made.tls_ca_file))
+        cert = str(_write_private(directory / "cert.pem", made.tls_client_cert))
+        key = str(_write_private(directory / "key.pem", made.tls_client_key))
+        yield security_class(
+            require_encryption=True,
+            tls_ca_file=ca,
+            **{
+                f"tls_{role}_{part}": path
+                for role in ROLES
+                for part, path in (("cert", cert), ("key", key))
+            },
+        )
     finally:
         shutil.rmtree(directory, ignore_errors=True)
 
