@@ -20,6 +20,7 @@ After every trial ``results.csv`` and ``best.yaml`` are rewritten, at the end ``
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, BrokenExecutor, Future, wait
 from dataclasses import asdict, dataclass, field
@@ -32,6 +33,7 @@ from optuna.storages import JournalStorage
 from optuna.storages.journal import JournalFileBackend
 from optuna.trial import TrialState
 
+from nicu_arm.atomic import FILE_MODE, make_directories
 from nicu_arm.errors import SweepError
 from nicu_arm.sweep import outputs
 from nicu_arm.sweep.choices import OBJECTIVES, SAMPLERS
@@ -115,8 +117,11 @@ ProgressFn = Callable[[int, int, TrialRecord], None]
 
 
 def _storage(directory: Path) -> JournalStorage:
-    directory.mkdir(parents=True, exist_ok=True)
-    return JournalStorage(JournalFileBackend(str(directory / STUDY_FILE)))
+    make_directories(directory)
+    journal = directory / STUDY_FILE
+    # Optuna would create it 0666 less the umask; made here it is never world-writable
+    os.close(os.open(journal, os.O_WRONLY | os.O_CREAT | os.O_APPEND, FILE_MODE))
+    return JournalStorage(JournalFileBackend(str(journal)))
 
 
 def open_study(directory: Path, sampler: optuna.samplers.BaseSampler | None = None) -> optuna.Study:
