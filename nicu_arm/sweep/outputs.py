@@ -28,11 +28,10 @@ from optuna.trial import FrozenTrial, TrialState
 
 from nicu_arm.atomic import atomic_write, atomic_write_text
 from nicu_arm.sweep.space import to_hyper
+from nicu_arm.sweep.study_setup import Setup
 
 if TYPE_CHECKING:
     import optuna
-
-    from nicu_arm.sweep.study import Setup
 
 __all__ = ["BEST_FILE", "HEATMAP_FILE", "RESULTS_FILE", "plot_heatmap", "write_tables"]
 

@@ -11,8 +11,9 @@ re-runs a completed trial. A grid point is stored only once all its seeds are do
 search's trials that were running when the sweep was killed are marked failed and replaced.
 A run that raises fails its trial and the sweep goes on; a worker that dies stops the sweep
 (:class:`SweepError`), to be continued by running it again.
-The setup (robot, arm, method, budget, seeds, objective, test cadence, kind of space) is stored
-with the study; another setup in the same directory is refused.
+The setup (:class:`~nicu_arm.sweep.study_setup.Setup`: robot, arm, method, budget, seeds,
+objective, test cadence; and the kind of space) is stored with the study; another setup in the
+same directory is refused.
 
 After every trial ``results.csv`` and ``best.yaml`` are rewritten, at the end ``heatmap.png``
 (:mod:`nicu_arm.sweep.outputs`). Progress goes to the optional callback, never to the terminal.
@@ -38,8 +39,9 @@ from nicu_arm.errors import SweepError
 from nicu_arm.sweep import outputs
 from nicu_arm.sweep.choices import OBJECTIVES, SAMPLERS
 from nicu_arm.sweep.engines import Engine
-from nicu_arm.sweep.space import Grid, Ranges, Space, to_hyper
-from nicu_arm.sweep.trial import Job, JobResult, run_job
+from nicu_arm.sweep.space import Grid, Ranges, Space
+from nicu_arm.sweep.study_setup import Setup
+from nicu_arm.sweep.trial import JobResult, run_job
 
 __all__ = [
     "STUDY_FILE",
@@ -53,42 +55,6 @@ __all__ = [
 
 STUDY_FILE = "study.journal"
 STUDY_NAME = "sweep"
-
-
-@dataclass(frozen=True)
-class Setup:
-    """What every trial of a study shares; see :class:`nicu_arm.sweep.trial.Job` for units."""
-
-    robot: str
-    arm: str
-    method: str
-    samples: int
-    seeds: tuple[int, ...]
-    objective: str = "mean-over-tests"
-    test_every: int = 0  # 0: samples // 25 (2,000 of 50,000 as in the thesis)
-    settle: float = 0.2
-
-    def __post_init__(self) -> None:
-        if self.objective not in OBJECTIVES:
-            raise SweepError(
-                f"unknown objective {self.objective!r}; choose one of {list(OBJECTIVES)}"
-            )
-        if not self.seeds:
-            raise SweepError("a sweep needs at least one seed")
-        if self.samples < 1:
-            raise SweepError(f"--samples must be at least 1, got {self.samples}")
-
-    @property
-    def every(self) -> int:
-        """Samples between tests."""
-        return self.test_every or max(1, self.samples // 25)
-
-    def job(self, params: dict[str, Any], seed: int) -> Job:
-        """The job of one seed of the trial at ``params``."""
-        hyper = {name: to_hyper(name, value) for name, value in params.items()}
-        return Job(
-            self.robot, self.arm, self.method, hyper, seed, self.samples, self.every, self.settle
-        )
 
 
 @dataclass(frozen=True)
