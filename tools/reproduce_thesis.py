@@ -3,6 +3,11 @@
 Usage::
 
     python -m tools.reproduce_thesis --out DIR [--quick] [--workers 2] [--seed 0] [--report-only]
+        [--dask-scheduler tls://HOST:PORT --tls-ca-file CA --tls-cert CERT --tls-key KEY]
+
+``--workers N`` local processes run the experiments, or the workers of a running Dask
+scheduler (as for ``nicu-arm sweep --dask-scheduler``; they also need this repository's
+``tools`` package importable, e.g. started with ``PYTHONPATH`` at the repository).
 
 Runs, on the robots' URDF kinematics (``nicu_arm.learning.kinematic_arms.UrdfArm``):
 
@@ -35,10 +40,12 @@ import optuna
 from optuna.trial import TrialState
 
 from nicu_arm.atomic import atomic_write_text
+from nicu_arm.cli.sweep import add_tls_arguments, scheduler_engine
 from nicu_arm.learning.job import evaluator_for
 from nicu_arm.learning.kinematic_arms import UrdfArm
 from nicu_arm.robot_config import load_robot
 from nicu_arm.sweep.engines import Engine, local
+from nicu_arm.sweep.security import INSECURE_WARNING
 from nicu_arm.sweep.space import check_points
 from nicu_arm.sweep.study import ProgressFn, Setup, SweepSummary, TrialRecord, open_study, run_sweep
 from nicu_arm.sweep.trial import Job
@@ -336,7 +343,7 @@ def write_report(
     runs: dict[str, Curve],
     cells: dict[tuple[int, float, float], TrialRecord],
     walls: dict[str, float],
-    workers: int,
+    where: str,
     grid_note: str,
 ) -> Path:
     """``out/report.md`` and its pictures from the runs."""
@@ -365,12 +372,12 @@ def write_report(
             f"**Quick run**: smaller budgets than the thesis' (appendix C cells {b.grid:,} "
             f"iterations instead of 50,000; {b.lines:,} lines instead of 100,000; SURALP "
             f"{b.suralp:,} and planar {b.planar:,} samples). Wall time {total:.0f} s on "
-            f"{workers} local worker(s). The figures show the method's trends, not the "
+            f"{where}. The figures show the method's trends, not the "
             "thesis' budgets."
         )
     else:
         head = (
-            f"**Full run**: wall time {total:.0f} s on {workers} local workers "
+            f"**Full run**: wall time {total:.0f} s on {where} "
             f"(the single runs {walls['runs']:.0f} s)."
         )
     if grid_note:
@@ -413,7 +420,11 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, required=True)
     parser.add_argument("--quick", action="store_true", help="small budgets, ~10 min on 2 cores")
-    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--workers", type=int, default=2, help="local worker processes")
+    parser.add_argument(
+        "--dask-scheduler", metavar="ADDRESS", help="run on a Dask scheduler, e.g. tls://host:8786"
+    )
+    add_tls_arguments(parser)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument(
         "--report-only",
@@ -427,12 +438,16 @@ def main(argv: list[str] | None = None) -> int:
     walls: dict[str, float] = {}
     runs: dict[str, Curve] = {}
     grid_note = ""
+    where = f"{args.workers} local worker(s)"
 
     def progress(done: int, total: int, record: TrialRecord) -> None:
         print(f"appendix C {done}/{total}: {record.params} {record.value:.1f} mm", flush=True)
 
+    if args.insecure:
+        print(INSECURE_WARNING, file=sys.stderr)
     if not args.report_only:
-        with local(args.workers) as engine:
+        with scheduler_engine(args) if args.dask_scheduler else local(args.workers) as engine:
+            where = engine.where
             start = time.perf_counter()
             summary = run_grid(args.out, args.quick, (args.seed,), engine, progress)
             walls["grid"] = time.perf_counter() - start
@@ -450,7 +465,7 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"{name}: {runs[name].samples:,} samples, {runs[name].wall_s:.0f} s")
             walls["runs"] = time.perf_counter() - start
     path = write_report(
-        args.out, args.quick, budgets, runs, grid_results(args.out), walls, args.workers, grid_note
+        args.out, args.quick, budgets, runs, grid_results(args.out), walls, where, grid_note
     )
     print(f"report: {path}")
     return 0

@@ -22,7 +22,7 @@ if TYPE_CHECKING:
     from nicu_arm.sweep.space import Space
     from nicu_arm.sweep.study import TrialRecord
 
-__all__ = ["register", "run"]
+__all__ = ["add_tls_arguments", "register", "run", "scheduler_engine"]
 
 DEFAULT_SAMPLES = 10000
 
@@ -125,6 +125,13 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="for --cluster, once per option: cores=4, memory=8GB, walltime=02:00:00, "
         "queue=normal, account=NAME (passed to dask-jobqueue)",
     )
+    add_tls_arguments(parser)
+    add_progress_argument(parser)
+    parser.set_defaults(run=run)
+
+
+def add_tls_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--tls-ca-file``, ``--tls-cert``, ``--tls-key`` and ``--insecure`` (Dask engines)."""
     tls = parser.add_argument_group("TLS for --dask-scheduler tls://HOST:PORT")
     tls.add_argument("--tls-ca-file", type=Path, metavar="FILE", help="the cluster's CA (PEM)")
     tls.add_argument("--tls-cert", type=Path, metavar="FILE", help="this client's certificate")
@@ -135,8 +142,16 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="plain tcp:// without credentials for --cluster or --dask-scheduler: anyone who "
         "can reach the scheduler can run code as you",
     )
-    add_progress_argument(parser)
-    parser.set_defaults(run=run)
+
+
+def scheduler_engine(args: argparse.Namespace) -> AbstractContextManager[engines.Engine]:
+    """The engine of ``--dask-scheduler`` with the options of :func:`add_tls_arguments`."""
+    from nicu_arm.sweep.security import client_security
+
+    security = client_security(
+        args.dask_scheduler, args.tls_ca_file, args.tls_cert, args.tls_key, args.insecure
+    )
+    return engines.dask_scheduler(args.dask_scheduler, security)
 
 
 def _engine(args: argparse.Namespace) -> AbstractContextManager[engines.Engine]:
@@ -150,12 +165,7 @@ def _engine(args: argparse.Namespace) -> AbstractContextManager[engines.Engine]:
             "--insecure is for --dask-scheduler or --cluster; local workers use no network"
         )
     if args.dask_scheduler:
-        from nicu_arm.sweep.security import client_security
-
-        security = client_security(
-            args.dask_scheduler, args.tls_ca_file, args.tls_cert, args.tls_key, args.insecure
-        )
-        return engines.dask_scheduler(args.dask_scheduler, security)
+        return scheduler_engine(args)
     if args.cluster:
         options = engines.parse_options(args.cluster_option)
         return engines.batch_cluster(

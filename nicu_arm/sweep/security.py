@@ -34,6 +34,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+from nicu_arm.atomic import make_directories
 from nicu_arm.errors import EngineError, UsageError
 
 __all__ = [
@@ -160,7 +161,7 @@ def fresh_credentials(parent: Path) -> Iterator[Any]:
             f'TLS credentials need the cryptography package: pip install "nicu-arm[cluster]" '
             f"({error})"
         ) from None
-    parent.mkdir(parents=True, exist_ok=True)
+    make_directories(parent)
     directory = Path(tempfile.mkdtemp(prefix=CREDENTIALS_PREFIX, dir=parent))  # mode 0700
     try:
         ca = str(_write_private(directory / "ca.pem", made.tls_ca_file))
