@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
-from contextlib import AbstractContextManager
+from collections.abc import Iterator
+from contextlib import AbstractContextManager, contextmanager
 from pathlib import Path
+from types import FrameType
 from typing import TYPE_CHECKING
 
 from nicu_arm.cli.options import DEFAULT_ROBOT, add_robot_argument
@@ -210,7 +213,28 @@ def _describe(record: TrialRecord) -> str:
     return f"{params}: {record.value:.1f} mm ({wall:.0f} s)"
 
 
+def _interrupt(signum: int, frame: FrameType | None) -> None:
+    raise KeyboardInterrupt
+
+
+@contextmanager
+def _sigterm_interrupts() -> Iterator[None]:
+    """SIGTERM (a batch system's end of a job, ``kill``) stops the sweep as Ctrl-C does: the
+    runs in flight are dropped, batch jobs cancelled, the credentials removed."""
+    previous = signal.signal(signal.SIGTERM, _interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def run(args: argparse.Namespace) -> int:
+    """Run the sweep the options describe (see :func:`register`)."""
+    with _sigterm_interrupts():
+        return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
     import optuna  # (about 0.07 s to load: only when sweeping)
 
     from nicu_arm.sweep.outputs import BEST_FILE

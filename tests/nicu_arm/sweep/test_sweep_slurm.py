@@ -7,6 +7,10 @@ tests do not run as root (slurmd starts the jobs): ``apt-get install slurmctld s
 from __future__ import annotations
 
 import csv
+import signal
+import subprocess
+import sys
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -75,3 +79,39 @@ def test_insecure_runs_on_plain_tcp_with_a_warning(
     assert "warning: --insecure: the Dask scheduler and workers use plain tcp://" in printed.err
     assert "slurm cluster at tcp://" in printed.out and "plain tcp" in printed.out
     assert len(list(csv.DictReader((out / "results.csv").open()))) == 4
+
+
+def test_sigterm_cancels_the_jobs_and_removes_the_credentials(slurm: None, tmp_path: Path) -> None:
+    """As when a batch system ends the job that runs ``sweep``: it stops as on Ctrl-C."""
+    out = tmp_path / "study"
+    options = [arg for key, value in JOB.items() for arg in ("--cluster-option", f"{key}={value}")]
+    command = [sys.executable, "-m", "nicu_arm", "sweep", "--method", "thesis", "--samples",
+               "20000", "--out", str(out), "--grid", GRID, "--cluster", "slurm", "--workers", "2",
+               "--progress", "lines", *options]  # fmt: skip
+    sweep = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    assert sweep.stdout is not None
+    for line in sweep.stdout:
+        if line.startswith("dashboard:"):
+            break
+    deadline = time.monotonic() + 60
+    while not _jobs_running() and time.monotonic() < deadline:
+        time.sleep(0.5)
+    assert _jobs_running(), "the batch jobs did not start"
+    assert [p for p in out.iterdir() if p.name.startswith(".dask-tls-")]
+    sweep.send_signal(signal.SIGTERM)
+    assert sweep.wait(60) == 130
+    assert not [p for p in out.iterdir() if p.name.startswith(".dask-tls-")]
+    deadline = time.monotonic() + 30
+    while _jobs_running() and time.monotonic() < deadline:
+        time.sleep(0.5)
+    assert not _jobs_running()
+
+
+def _jobs_running() -> bool:
+    listing = subprocess.run(
+        ["squeue", "--noheader", "--states=PENDING,RUNNING,CONFIGURING"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return bool(listing.stdout.strip())
