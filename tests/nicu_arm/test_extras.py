@@ -48,6 +48,16 @@ def test_the_camera_without_opencv_names_the_extra(
     )
 
 
+def test_a_sweep_without_optuna_names_the_extra(
+    without: list[str], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    without.append("optuna")
+    assert main(["sweep", "--grid", "hidden=5", "--out", str(tmp_path / "study")]) == 2
+    assert "sweep needs Optuna, which is not installed: pip install 'nicu-arm[sweep]'" in (
+        capsys.readouterr().err
+    )
+
+
 def test_every_extra_is_in_the_package_metadata_and_dev_pulls_them_all() -> None:
     extras = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"][
         "optional-dependencies"
