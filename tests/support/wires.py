@@ -73,6 +73,7 @@ class Wire:
         if self.protocol == 1.0:
             return b""
         firmware = self.table["firmware_version"].initial
+        assert firmware is not None, f"{self.model}: no initial firmware version"
         return self.table.model_number.to_bytes(2, "little") + bytes([firmware])
 
     def number(self, value: int) -> bytes:
