@@ -1,95 +1,109 @@
-"""Fuzzing the virtual servo with random byte streams: nothing escapes, the error bits are right."""
+"""Fuzzing the virtual servo with random byte streams on both protocols: nothing escapes, every
+reply is a well-formed status packet, and its error bits (1.0) or error code (2.0) are right."""
 
 from __future__ import annotations
 
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from protocols import over_protocols
+from wires import BAUD, WIRES, Status, Wire
 
-from hal.control_table import control_table
-from hal.protocol1 import READ
-from hal.virtual import InstructionParser, VirtualBus, VirtualServo, encode_instruction
+from hal.virtual import VirtualBus, VirtualServo
 
-BAUD = 1_000_000
-RANGE, CHECKSUM, INSTRUCTION = 0x08, 0x10, 0x40
-KNOWN_BITS = 0x7F
-KNOWN_INSTRUCTIONS = {0x01, 0x02, 0x03, 0x04, 0x05, 0x06, 0x83, 0x92}
-MX64 = control_table("MX-64")
-TABLE_END = max(register.end for register in MX64.registers)
-COVERED = {a for register in MX64.registers for a in range(register.address, register.end)}
+WHOLE_STREAM_REPLIES_PARSE = {1.0: True, 2.0: False}
+"""Whether the replies to back-to-back random packets parse as status packets: not on 2.0, where
+a status packet can be longer than the shortest instruction, so replies collide on the wire as
+on a real bus (one chunk at a time they don't)."""
 
 fuzz = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
-def make_bus() -> VirtualBus:
-    return VirtualBus([VirtualServo("MX-64", servo_id=i, baudrate=BAUD) for i in (1, 2)])
+def make_bus(wire: Wire) -> VirtualBus:
+    return VirtualBus([VirtualServo(wire.model, servo_id=i, baudrate=BAUD) for i in (1, 2)])
 
 
-def replies(bus: VirtualBus, data: bytes) -> list[tuple[int, int, bytes, bool]]:
-    """Write ``data``, let 50 ms pass, return the status packets: (id, error, params, sum ok)."""
-    bus.write(data, BAUD)
-    bus.wait(0.05)
-    return [
-        (p.packet.servo_id, p.packet.instruction, p.packet.params, p.checksum_ok)
-        for p in InstructionParser().feed(bus.read(1_000_000))
-    ]
-
-
-@fuzz
-@given(
-    st.lists(
+def chunks_of(wire: Wire) -> st.SearchStrategy[list[bytes]]:
+    """Random bytes, (partial) headers and whole instruction packets of ``wire``'s protocol."""
+    header = wire.codes.HEADER
+    return st.lists(
         st.one_of(
-            st.binary(max_size=40), st.sampled_from([b"\xff\xff", b"\xff\xff\x01", b"\xff\xff\xfe"])
+            st.binary(max_size=40),
+            st.sampled_from([header, header + b"\x01", b"\xff\xff\xfe", b"\xff\xff\xfd"]),
+            st.builds(
+                wire.codes.encode_instruction,
+                st.sampled_from([1, 2, 0xFE]),
+                st.integers(0, 255),
+                st.binary(max_size=12),
+            ),
         ),
         max_size=12,
     )
-)
+
+
+def assert_well_formed(wire: Wire, replies: list[Status]) -> None:
+    """Every reply is a status packet (checked by :meth:`Wire.status`) with a known error."""
+    for servo_id, error, _ in replies:
+        assert servo_id < 0xFE  # any ID, changed by a random WRITE, but no broadcast
+        assert wire.is_known_error(error)
+
+
+@over_protocols
+@fuzz
+@given(data=st.data())
 def test_random_byte_streams_never_raise_and_every_reply_is_well_formed(
-    chunks: list[bytes],
+    protocol: float, data: st.DataObject
 ) -> None:
-    bus = make_bus()
-    for reply in replies(bus, b"".join(chunks)):
-        servo_id, error, _, checksum_ok = reply
-        assert checksum_ok  # the servos only ever send well-formed status packets
-        assert servo_id in (1, 2) or servo_id < 254  # an ID changed by a random WRITE
-        assert error & ~KNOWN_BITS == 0
+    wire = WIRES[protocol]
+    chunks = data.draw(chunks_of(wire))
+    bus = make_bus(wire)
+    for chunk in chunks:
+        assert_well_formed(wire, wire.replies(bus, chunk))
+    whole = make_bus(wire)  # the whole stream at once: nothing raises
+    if WHOLE_STREAM_REPLIES_PARSE[protocol]:
+        assert_well_formed(wire, wire.replies(whole, b"".join(chunks)))
+    else:
+        wire.answer(whole, b"".join(chunks))  # replies that collided may parse as anything
 
 
+@over_protocols
 @fuzz
-@given(
-    st.integers(0, 255).filter(lambda code: code not in KNOWN_INSTRUCTIONS), st.binary(max_size=20)
-)
-def test_an_unknown_instruction_is_answered_with_the_instruction_bit(
-    code: int, params: bytes
+@given(data=st.data(), params=st.binary(max_size=20))
+def test_an_unknown_instruction_gets_the_instruction_error(
+    protocol: float, data: st.DataObject, params: bytes
 ) -> None:
-    assert replies(make_bus(), encode_instruction(1, code, params)) == [(1, INSTRUCTION, b"", True)]
+    wire = WIRES[protocol]
+    code = data.draw(st.integers(0, 255).filter(lambda c: c not in wire.known_instructions))
+    assert wire.send(make_bus(wire), 1, code, params) == [(1, wire.instruction_error, b"")]
 
 
+@over_protocols
 @fuzz
-@given(st.integers(0, 255), st.integers(0, 255))
-def test_a_read_is_answered_with_the_data_or_the_range_bit(address: int, length: int) -> None:
-    [(servo_id, error, data, _)] = replies(
-        make_bus(), encode_instruction(1, READ, bytes([address, length]))
-    )
-    inside = length > 0 and address + length <= TABLE_END and address in COVERED
+@given(data=st.data())
+def test_a_read_is_answered_with_the_data_or_the_range_error(
+    protocol: float, data: st.DataObject
+) -> None:
+    wire = WIRES[protocol]
+    largest = 255 if wire.address_bytes == 1 else 300  # 2.0: past the one-byte values too
+    address, length = data.draw(st.integers(0, largest)), data.draw(st.integers(0, largest))
+    params = wire.number(address) + wire.number(length)
+    [(servo_id, error, read)] = wire.send(make_bus(wire), 1, wire.codes.READ, params)
+    table = wire.table
+    covered = {a for register in table.registers for a in range(register.address, register.end)}
+    inside = length > 0 and address + length <= table.size and address in covered
     assert servo_id == 1
-    assert (error, len(data)) == ((0, length) if inside else (RANGE, 0))
+    assert (error, len(read)) == ((0, length) if inside else (wire.range_error, 0))
 
 
+@over_protocols
 @fuzz
-@given(st.integers(0, 255), st.binary(max_size=20), st.integers(1, 255))
-def test_a_corrupted_checksum_gets_the_checksum_bit_and_changes_nothing(
-    code: int, params: bytes, flip: int
+@given(code=st.integers(0, 255), params=st.binary(max_size=20), flip=st.integers(1, 255))
+def test_a_corrupted_checksum_gets_the_checksum_error_and_changes_nothing(
+    protocol: float, code: int, params: bytes, flip: int
 ) -> None:
-    bus = make_bus()
-    before = [
-        bytes(servo.register_value(r.name) for r in MX64.registers if r.size == 1)
-        for servo in bus.servos
-    ]
-    packet = bytearray(encode_instruction(1, code, params))
+    wire = WIRES[protocol]
+    bus = make_bus(wire)
+    before = [servo.memory for servo in bus.servos]
+    packet = bytearray(wire.codes.encode_instruction(1, code, params))
     packet[-1] ^= flip
-    assert replies(bus, bytes(packet)) == [(1, CHECKSUM, b"", True)]
-    after = [
-        bytes(servo.register_value(r.name) for r in MX64.registers if r.size == 1)
-        for servo in bus.servos
-    ]
-    assert after == before
+    assert wire.replies(bus, bytes(packet)) == [(1, wire.checksum_error, b"")]
+    assert [servo.memory for servo in bus.servos] == before
