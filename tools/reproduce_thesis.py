@@ -6,8 +6,8 @@ Usage::
         [--dask-scheduler tls://HOST:PORT --tls-ca-file CA --tls-cert CERT --tls-key KEY]
 
 ``--workers N`` local processes run the experiments, or the workers of a running Dask
-scheduler (as for ``nicu-arm sweep --dask-scheduler``; they also need this repository's
-``tools`` package importable, e.g. started with ``PYTHONPATH`` at the repository).
+scheduler (as for ``nicu-arm sweep --dask-scheduler``; the scheduler and its workers also need
+this repository's ``tools`` package importable, e.g. started with ``PYTHONPATH`` at it).
 
 Runs, on the robots' URDF kinematics (``nicu_arm.learning.kinematic_arms.UrdfArm``):
 
