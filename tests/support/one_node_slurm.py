@@ -7,7 +7,7 @@ the directory; the daemons listen on free ports, so a machine's own SLURM is lef
 :func:`one_node_slurm` yields the environment that points ``sbatch``/``squeue``/``scancel`` at
 it (``SLURM_CONF``). By hand::
 
-    python tests/support/one_node_slurm.py DIR     # prints the export line, Ctrl-C stops it
+    python tests/support/one_node_slurm.py DIR     # prints the export line; Ctrl-C or kill stops it
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from __future__ import annotations
 import os
 import secrets
 import shutil
+import signal
 import socket
 import subprocess
 import sys
@@ -144,10 +145,16 @@ def _stop(process: subprocess.Popen[bytes]) -> None:
         process.wait()
 
 
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
+
+
 if __name__ == "__main__":
     reason = missing()
     if reason:
         sys.exit(f"cannot start a one-node SLURM cluster: {reason}")
+    for stop in (signal.SIGINT, signal.SIGTERM):  # also when started in the background
+        signal.signal(stop, _interrupt)
     with one_node_slurm(Path(sys.argv[1]).resolve()) as environment:
         print(f"export SLURM_CONF={environment['SLURM_CONF']}", flush=True)
         try:
