@@ -1,0 +1,34 @@
+# Dynamixel XL430-W250 as a voltage-controlled DC motor behind its firmware's position law.
+# No identification exists (BAM has no XL430-W250): the motor is derived from the datasheet ratings
+# at the rated 12 V, the friction and armature scaled from BAM's identified MX-64 (m4).
+#   stall torque 1.5 N*m, no-load speed 61 rpm, gear 258.5:1: the control table
+#     (firmware_config/control_tables/), ROBOTIS e-manual;
+#   stall current 1.4 A: ROBOTIS e-manual, XL430-W250: stall current 1.4 A at 12 V.
+#   kt = V / no-load speed = 12 / (61 rpm = 6.3879 rad/s); R = V / stall current = 12 / 1.4
+#     (applied to the MX-64's ratings, 63 rpm and 4.1 A, these give kt 1.82 and R 2.93 where BAM
+#     identified 1.60 and 2.32).
+#   armature = MX-64 m6's 0.012266 kg*m^2 x (stall torque / 6.0) x (gear / 200) (checked on BAM's own
+#     MX-106 and XL330: this rule gives 26 % and 15 % less than they identified).
+#   friction: BAM's MX-64 m4 (bam/params/mx64/m4.json, Apache-2.0; Duclusaud et al., ICRA 2025,
+#     arXiv 2410.08650), its torques (friction_base, friction_stribeck, friction_viscous) scaled by
+#     stall torque / 6.0 = 0.2500, its dimensionless load coefficients and Stribeck shape kept.
+models: [XL430-W250]
+firmware:   # assumed the XL330's (the same X-series firmware; see xl330_m288.yaml)
+  error_gain: 0.046039
+  max_duty: 1.0
+voltage_range_v: [6.5, 12.0]   # ROBOTIS e-manual, operating voltage
+default: m4
+variants:
+  m4:   # derived (see above)
+    kt_nm_per_a: 1.87855
+    resistance_ohm: 8.57143
+    armature_kg_m2: 0.00396342
+    friction:
+      model: m4
+      friction_base: 0.0153874
+      friction_stribeck: 0.00597382
+      load_friction_base: 1.96111e-10
+      load_friction_stribeck: 0.23429
+      dtheta_stribeck: 1.52058
+      alpha: 1.3344
+      friction_viscous: 0.00368873
