@@ -39,7 +39,7 @@ from nicu_arm.robot_config import JointConfig, RobotConfig, load_robot
 from nicu_arm.simulator.reality_gap import RealityGap, parse_reality_gap
 from nicu_arm.simulator.spec import Physics, SimSpec
 from nicu_arm.simulator.world import PyBulletWorld
-from nicu_arm.simulator.world_urdf import write_world_urdf
+from nicu_arm.simulator.world_urdf import HandLoad, write_world_urdf
 
 __all__ = [
     "Attachment",
@@ -162,13 +162,17 @@ class VirtualHardware:
 
 
 def _pybullet_hardware(
-    robot: RobotConfig, gui: bool, realtime: bool, gap: RealityGap | None
+    robot: RobotConfig,
+    gui: bool,
+    realtime: bool,
+    gap: RealityGap | None,
+    load: HandLoad | None,
 ) -> VirtualHardware:
     scratch = Path(tempfile.mkdtemp(prefix="nicu-arm-world-"))
     backlash = 0.0 if gap is None else math.radians(gap.backlash_deg)
     world: PyBulletWorld | None = None
     try:
-        urdf = write_world_urdf(robot, gap, scratch)
+        urdf = write_world_urdf(robot, gap, scratch, load)
         world = PyBulletWorld(urdf, gui=gui, realtime=realtime)
         joints: list[JointModel] = [
             world.add_joint(
@@ -197,21 +201,22 @@ def create_virtual_hardware(
     gui: bool = False,
     realtime: bool = False,
     gap: RealityGap | None = None,
+    load: HandLoad | None = None,
 ) -> VirtualHardware:
     """The simulated ``robot``; the caller closes it.
 
     ``gui`` opens PyBullet's window (needs a display); ``realtime`` paces simulated time to the
     wall clock, for clients outside this process that expect motion at real speed; ``gap``
-    builds the world from a perturbed copy of the URDF.
+    builds the world from a perturbed copy of the URDF; ``load`` puts a mass on the hand link.
     """
     if physics == "kinematic":
-        if gui or gap is not None:
-            raise UsageError("--gui and a reality gap need --physics pybullet")
+        if gui or gap is not None or load is not None:
+            raise UsageError("--gui, a reality gap and a load need --physics pybullet")
         bus = build_kinematic_bus(robot)
         world = bus.world
         assert isinstance(world, KinematicWorld)
         return VirtualHardware(robot, bus, world, robot.urdf_path)
-    return _pybullet_hardware(robot, gui, realtime, gap)
+    return _pybullet_hardware(robot, gui, realtime, gap, load)
 
 
 @contextmanager
@@ -248,7 +253,12 @@ def create_simulator(spec: SimSpec, *, realtime: bool = False) -> VirtualHardwar
     faults = None if spec.faults is None else parse_fault_spec(spec.faults)
     gap = None if spec.gap is None else parse_reality_gap(spec.gap)
     hardware = create_virtual_hardware(
-        load_robot(spec.robot), spec.physics, gui=spec.gui, realtime=realtime, gap=gap
+        load_robot(spec.robot),
+        spec.physics,
+        gui=spec.gui,
+        realtime=realtime,
+        gap=gap,
+        load=spec.load,
     )
     if faults is not None:
         FaultInjector(faults).install(hardware.bus)

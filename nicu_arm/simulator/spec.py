@@ -7,8 +7,10 @@ servos are ``ROBOT``'s (a shipped robot name or a robot YAML path), moved by the
 no dynamics, starts in microseconds). ``faults`` injects seeded bus faults (the grammar of
 :func:`hal.virtual.faults.parse_fault_spec`, e.g. ``drop=0.01,corrupt=0.001,seed=7``); ``gap``
 builds the simulated world from a perturbed URDF (:mod:`nicu_arm.simulator.reality_gap`, e.g.
-``links=0.01,offsets=2,backlash=0.3,seed=1``; PyBullet physics only); ``gui=1`` opens
-PyBullet's window (needs a display).
+``links=0.01,offsets=2,backlash=0.3,seed=1``; PyBullet physics only); ``load=KG@M`` puts a
+point mass of KG kilograms on the hand link, M metres from its joint along the direction its
+centre of mass lies (the pendulum bench: ``sim:pendulum-mx64?load=0.567@0.105``; PyBullet physics
+only); ``gui=1`` opens PyBullet's window (needs a display).
 
 :mod:`nicu_arm.simulator.scheme` registers the scheme with :func:`hal.ports.register_scheme`.
 """
@@ -21,6 +23,7 @@ from typing import Literal
 from hal.errors import ConfigError
 from hal.ports import PortAddress, parse_port
 from nicu_arm.simulator.reality_gap import parse_reality_gap
+from nicu_arm.simulator.world_urdf import HandLoad, parse_hand_load
 
 __all__ = ["SIM_SCHEME", "Physics", "SimSpec", "is_sim_port"]
 
@@ -40,12 +43,13 @@ class SimSpec:
     faults: str | None = None
     gui: bool = False
     gap: str | None = None
+    load: HandLoad | None = None
 
     @classmethod
     def from_address(cls, address: PortAddress) -> SimSpec:
         """The spec of a parsed ``sim:`` address; :class:`ConfigError` for an unknown option or
         value, naming the valid ones."""
-        known = {"physics", "faults", "gap", "gui"}
+        known = {"physics", "faults", "gap", "gui", "load"}
         for key in address.options:
             if key not in known:
                 raise ConfigError(
@@ -65,7 +69,11 @@ class SimSpec:
             if physics != "pybullet":
                 raise ConfigError(address.text, "gap", "a reality gap needs physics=pybullet")
             parse_reality_gap(gap)
-        return cls(address.target, physics, faults, _FLAGS[gui_text], gap)
+        load_text = address.options.get("load")
+        load = None if load_text is None else parse_hand_load(load_text, address.text)
+        if load is not None and physics != "pybullet":
+            raise ConfigError(address.text, "load", "a load needs physics=pybullet")
+        return cls(address.target, physics, faults, _FLAGS[gui_text], gap, load)
 
     def port_string(self) -> str:
         """The ``sim:`` port string of this spec (options at their defaults left out)."""
@@ -76,6 +84,8 @@ class SimSpec:
             options.append(f"faults={self.faults}")
         if self.gap:
             options.append(f"gap={self.gap}")
+        if self.load is not None:
+            options.append(f"load={self.load}")
         if self.gui:
             options.append("gui=1")
         query = "?" + "&".join(options) if options else ""

@@ -15,28 +15,63 @@ inertia goes too, as the world's base is fixed. Contacts with those shapes are c
 base, and the arm's motion is the same bit for bit until it touches one (NICU: 19 links to 9,
 about 40 % less time per step again). Links the software names stay: the base and hand links,
 and a configured camera's link and the link it hides.
+A hand load (:class:`HandLoad`, the ``sim:`` option ``load=KG@M``) replaces the hand link's
+inertial: a point-like mass of KG kilograms (its own inertia kept) whose centre lies M metres from
+the hand's joint, along the direction the link's centre of mass lay (the pendulum bench's arm).
 The software's own kinematics, collision check and test sets keep reading the robot's URDF.
 """
 
 from __future__ import annotations
 
+import math
 import xml.etree.ElementTree as ET
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from hal.errors import ConfigError
 from nicu_arm.kinematics import MOVABLE_JOINT_TYPES, origin_transform, rpy_of_matrix
 from nicu_arm.robot_config import RobotConfig
 from nicu_arm.simulator.reality_gap import RealityGap, perturb_chain
 
-__all__ = ["write_world_urdf"]
+__all__ = ["HandLoad", "parse_hand_load", "write_world_urdf"]
+
+_LOAD_FORM = (
+    "expected KG@M: the mass in kg and its distance from the joint in m, both > 0 (0.567@0.105)"
+)
 
 
-def write_world_urdf(robot: RobotConfig, gap: RealityGap | None, directory: Path) -> Path:
+@dataclass(frozen=True)
+class HandLoad:
+    """A point mass on the hand link: ``mass_kg`` at ``distance_m`` from the hand's joint."""
+
+    mass_kg: float
+    distance_m: float
+
+    def __str__(self) -> str:
+        return f"{self.mass_kg:g}@{self.distance_m:g}"
+
+
+def parse_hand_load(text: str, source: str = "load") -> HandLoad:
+    """``KG@M`` as a :class:`HandLoad`; :class:`ConfigError` naming the form otherwise."""
+    mass_text, at, distance_text = text.partition("@")
+    try:
+        mass, distance = float(mass_text), float(distance_text)
+    except ValueError:
+        raise ConfigError(source, "load", f"{_LOAD_FORM}, got {text!r}") from None
+    if not at or not (0 < mass < float("inf") and 0 < distance < float("inf")):
+        raise ConfigError(source, "load", f"{_LOAD_FORM}, got {text!r}")
+    return HandLoad(mass, distance)
+
+
+def write_world_urdf(
+    robot: RobotConfig, gap: RealityGap | None, directory: Path, load: HandLoad | None = None
+) -> Path:
     """Write the world's copy of ``robot``'s URDF into ``directory`` and return its path: joints
     without a servo welded at zero, links that cannot move folded into the base link, ``gap``'s
-    errors on the chain base link -> hand link; mesh file names made absolute so the copy loads
-    from anywhere."""
+    errors on the chain base link -> hand link, ``load`` on the hand link; mesh file names made
+    absolute so the copy loads from anywhere."""
     source = robot.urdf_path
     tree = ET.parse(source)
     root = tree.getroot()
@@ -47,6 +82,8 @@ def write_world_urdf(robot: RobotConfig, gap: RealityGap | None, directory: Path
     _fold_static_links(root, robot.base_link, _named_links(robot), str(source))
     if gap is not None:
         perturb_chain(root, robot.base_link, robot.hand_link, gap, str(source))
+    if load is not None:
+        _put_load(root, robot.hand_link, load, str(source))
     for mesh in root.iter("mesh"):
         name = mesh.get("filename", "")
         if name and "://" not in name and not Path(name).is_absolute():
@@ -55,6 +92,26 @@ def write_world_urdf(robot: RobotConfig, gap: RealityGap | None, directory: Path
     path = directory / f"{source.stem}-world.urdf"
     tree.write(path, encoding="utf-8", xml_declaration=True)
     return path
+
+
+def _put_load(root: ET.Element, hand_link: str, load: HandLoad, source: str) -> None:
+    """Make the hand link's inertial ``load``'s mass at its distance (see the module
+    docstring)."""
+    link = next(
+        (element for element in root.iter("link") if element.get("name") == hand_link), None
+    )
+    inertial = None if link is None else link.find("inertial")
+    origin = None if inertial is None else inertial.find("origin")
+    mass = None if inertial is None else inertial.find("mass")
+    centre = [float(v) for v in (origin.get("xyz", "0 0 0") if origin is not None else "").split()]
+    length = math.sqrt(sum(v * v for v in centre)) if len(centre) == 3 else 0.0
+    if origin is None or mass is None or length == 0.0:
+        raise ConfigError(
+            source, "load", f"the hand link {hand_link!r} has no centre of mass off its joint"
+        )
+    scale = load.distance_m / length
+    origin.set("xyz", " ".join(f"{v * scale:.9g}" for v in centre))
+    mass.set("value", f"{load.mass_kg:.9g}")
 
 
 def _named_links(robot: RobotConfig) -> set[str]:
