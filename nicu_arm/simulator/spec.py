@@ -1,10 +1,11 @@
 """The ``sim:`` port scheme: a simulated robot behind a port string, like a device path.
 
-``sim:ROBOT?physics=pybullet|kinematic&faults=SPEC&gap=SPEC&gui=1`` names an in-process virtual
-bus whose
-servos are ``ROBOT``'s (a shipped robot name or a robot YAML path), moved by the PyBullet world
-(``physics=pybullet``, the default) or by speed-limited kinematic joints (``physics=kinematic``:
-no dynamics, starts in microseconds). ``faults`` injects seeded bus faults (the grammar of
+``sim:ROBOT?physics=pybullet|kinematic&servo=ideal&faults=SPEC&gap=SPEC&load=KG@M&gui=1``
+names an in-process virtual bus whose servos are ``ROBOT``'s (a shipped robot name or a robot
+YAML path), moved by the PyBullet world (``physics=pybullet``, the default) or by speed-limited
+kinematic joints (``physics=kinematic``: no dynamics, starts in microseconds); ``servo`` names the
+motor of the PyBullet servos (``ideal``: an ideal position source within the torque and speed
+caps). ``faults`` injects seeded bus faults (the grammar of
 :func:`hal.virtual.faults.parse_fault_spec`, e.g. ``drop=0.01,corrupt=0.001,seed=7``); ``gap``
 builds the simulated world from a perturbed URDF (:mod:`nicu_arm.simulator.reality_gap`, e.g.
 ``links=0.01,offsets=2,backlash=0.3,seed=1``; PyBullet physics only); ``load=KG@M`` puts a
@@ -25,12 +26,15 @@ from hal.ports import PortAddress, parse_port
 from nicu_arm.simulator.reality_gap import parse_reality_gap
 from nicu_arm.simulator.world_urdf import HandLoad, parse_hand_load
 
-__all__ = ["SIM_SCHEME", "Physics", "SimSpec", "is_sim_port"]
+__all__ = ["SERVOS", "SIM_SCHEME", "Physics", "Servo", "SimSpec", "is_sim_port"]
 
 SIM_SCHEME = "sim"
 
 Physics = Literal["pybullet", "kinematic"]
 _PHYSICS: tuple[Physics, ...] = ("pybullet", "kinematic")
+Servo = Literal["ideal"]
+SERVOS: tuple[Servo, ...] = ("ideal",)
+"""The motors a PyBullet servo can have (``servo=``), the default first."""
 _FLAGS = {"0": False, "1": True, "false": False, "true": True}
 
 
@@ -44,12 +48,13 @@ class SimSpec:
     gui: bool = False
     gap: str | None = None
     load: HandLoad | None = None
+    servo: Servo = SERVOS[0]
 
     @classmethod
     def from_address(cls, address: PortAddress) -> SimSpec:
         """The spec of a parsed ``sim:`` address; :class:`ConfigError` for an unknown option or
         value, naming the valid ones."""
-        known = {"physics", "faults", "gap", "gui", "load"}
+        known = {"physics", "faults", "gap", "gui", "load", "servo"}
         for key in address.options:
             if key not in known:
                 raise ConfigError(
@@ -73,7 +78,12 @@ class SimSpec:
         load = None if load_text is None else parse_hand_load(load_text, address.text)
         if load is not None and physics != "pybullet":
             raise ConfigError(address.text, "load", "a load needs physics=pybullet")
-        return cls(address.target, physics, faults, _FLAGS[gui_text], gap, load)
+        servo = address.options.get("servo", SERVOS[0])
+        if servo not in SERVOS:
+            raise ConfigError(address.text, "servo", f"expected one of {', '.join(SERVOS)}")
+        if servo != SERVOS[0] and physics != "pybullet":
+            raise ConfigError(address.text, "servo", "the motor model needs physics=pybullet")
+        return cls(address.target, physics, faults, _FLAGS[gui_text], gap, load, servo)
 
     def port_string(self) -> str:
         """The ``sim:`` port string of this spec (options at their defaults left out)."""
@@ -86,6 +96,8 @@ class SimSpec:
             options.append(f"gap={self.gap}")
         if self.load is not None:
             options.append(f"load={self.load}")
+        if self.servo != SERVOS[0]:
+            options.append(f"servo={self.servo}")
         if self.gui:
             options.append("gui=1")
         query = "?" + "&".join(options) if options else ""

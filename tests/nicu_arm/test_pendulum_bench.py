@@ -65,3 +65,10 @@ def test_the_limp_pendulum_hangs_down() -> None:
         index = world._info["shaft"].index
         centre = p.getLinkState(world.body_id, index, physicsClientId=world.client_id)[0]
     assert centre == pytest.approx([0.0, 0.0, -0.105], abs=1e-6)
+
+
+def test_an_unknown_servo_is_a_usage_error_naming_the_valid_ones(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    assert main(["scan", "--port", "sim:pendulum-mx64?servo=perfect"]) == EXIT_USAGE
+    assert "servo: expected one of ideal" in capsys.readouterr().err
