@@ -161,6 +161,8 @@ class RobotConfig:
     evaluation: EvaluationConfig = field(default_factory=EvaluationConfig)
     camera: CameraConfig | None = None
     """The camera that sees the hand, or ``None`` (see :mod:`nicu_arm.camera_config`)."""
+    supply_voltage_v: float = 12.0
+    """The servos' supply (V): what the simulated servos run on and report."""
 
     @property
     def learn_joints(self) -> tuple[JointConfig, ...]:
@@ -227,6 +229,7 @@ class _RobotDocument:
     zero_pose: str = "every joint at URDF zero"
     evaluation: EvaluationConfig = field(default_factory=EvaluationConfig)
     camera: CameraConfig | None = None
+    supply_voltage_v: float = 12.0
 
 
 def _joint(raw: JointConfig, path: str, index: int, protocol: float) -> JointConfig:
@@ -321,6 +324,10 @@ def load_robot(name_or_path: str | Path) -> RobotConfig:
                     f"{joint.model} (joints[{index}]) has no writable register {name!r}",
                 )
     _check_caps(document.safety, joints, text)
+    if not document.supply_voltage_v > 0:
+        raise ConfigError(
+            text, "supply_voltage_v", f"expected volts > 0, got {document.supply_voltage_v}"
+        )
     beside = path.parent / document.urdf
     urdf_path = beside if beside.is_file() else URDF_DIR / document.urdf
     if not urdf_path.is_file():
@@ -342,4 +349,5 @@ def load_robot(name_or_path: str | Path) -> RobotConfig:
         zero_pose=document.zero_pose,
         evaluation=document.evaluation,
         camera=None if document.camera is None else check_camera(document.camera, text),
+        supply_voltage_v=document.supply_voltage_v,
     )

@@ -17,7 +17,7 @@ kt / R * (V - kt * w), gravity -m g L sin(q), inertia m L^2 + the mass's own + a
 BAM's friction budget applied as a clip of the stopping torque (friction can stop the arm, never
 reverse it). Each measured position is compared with the reference at the simulated world's time
 of the read (the world steps in whole physics steps). Printed per run: the mean absolute
-difference (rad) for the simulator's default motor and for ``servo=ideal``.
+difference (rad) for the DC motor (``servo=dc``) and for the ideal one (``servo=ideal``).
 
 The hold: the arm raised to horizontal (a cubic 0 -> pi/2 over 2 s at P 32), then held for 3 s;
 its sag (goal - mean position over the last 0.5 s, rad) on both motors and on the reference,
@@ -45,7 +45,7 @@ from dynamixel_sdk import COMM_SUCCESS, PacketHandler
 from hal.motor_model import Friction, MotorModel, motor_model
 from hal.ports import parse_port
 from nicu_arm.simulator.hardware import SimPort, open_sim_port
-from nicu_arm.simulator.spec import SERVOS, SimSpec
+from nicu_arm.simulator.spec import SimSpec
 from nicu_arm.simulator.world_urdf import parse_hand_load
 
 ROBOT = "pendulum-mx64"
@@ -339,10 +339,10 @@ def hold(load: str | None, volts: float) -> dict[str, float]:
     result = {
         "static_sag_rad": reference_servo(HOLD_P_GAIN, volts, mass, length).static_sag(HOLD_GOAL)
     }
-    for servo, key in ((SERVOS[0], "sag_rad"), ("ideal", "ideal_sag_rad")):
+    for servo, key in (("dc", "sag_rad"), ("ideal", "ideal_sag_rad")):
         run = run_on_bus(_spec(servo, load, volts), raise_and_hold, HOLD_P_GAIN, HOLD_DURATION_S)
         result[key] = _sag(run.samples, run.samples[-1][0])
-        if servo == SERVOS[0]:
+        if servo == "dc":
             reference = reference_positions(run, HOLD_P_GAIN, volts, mass, length)
             times = [t for t, _ in run.samples]
             result["reference_sag_rad"] = _sag(list(zip(times, reference, strict=True)), times[-1])
@@ -350,13 +350,13 @@ def hold(load: str | None, volts: float) -> dict[str, float]:
 
 
 def bench(load: str | None, volts: float) -> list[dict[str, float | int | str]]:
-    """Every trajectory at every P gain, on the default motor and on ``servo=ideal``."""
+    """Every trajectory at every P gain, on ``servo=dc`` and on ``servo=ideal``."""
     mass, length = _mass_and_length(load)
     rows: list[dict[str, float | int | str]] = []
     for name in TRAJECTORY_NAMES:
         for p_gain in P_GAINS:
             row: dict[str, float | int | str] = {"trajectory": name, "p_gain": p_gain}
-            for servo, key in ((SERVOS[0], "mae_rad"), ("ideal", "ideal_mae_rad")):
+            for servo, key in (("dc", "mae_rad"), ("ideal", "ideal_mae_rad")):
                 run = run_on_bus(_spec(servo, load, volts), TRAJECTORIES[name], p_gain)
                 reference = reference_positions(run, p_gain, volts, mass, length)
                 row[key] = round(mean_abs_difference(run, reference), 4)
@@ -378,16 +378,16 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps({"runs": rows, "hold": held}))
         return 0
     print(f"simulated MX-64 vs BAM's identified m6 (mean abs, rad), {args.voltage:g} V")
-    print(f"{'trajectory':<16} {'P':>3} {SERVOS[0] + ' (default)':>16} {'ideal':>8}")
+    print(f"{'trajectory':<16} {'P':>3} {'dc':>8} {'ideal':>8}")
     for row in rows:
         print(
-            f"{row['trajectory']:<16} {row['p_gain']:>3} {row['mae_rad']:>16.4f}"
+            f"{row['trajectory']:<16} {row['p_gain']:>3} {row['mae_rad']:>8.4f}"
             f" {row['ideal_mae_rad']:>8.4f}"
         )
     print(
         f"hold at pi/2, P {HOLD_P_GAIN}: sag (rad) static prediction {held['static_sag_rad']:.4f},"
-        f" reference {held['reference_sag_rad']:.4f}, {SERVOS[0]} (default)"
-        f" {held['sag_rad']:.4f}, ideal {held['ideal_sag_rad']:.4f}"
+        f" reference {held['reference_sag_rad']:.4f}, dc {held['sag_rad']:.4f},"
+        f" ideal {held['ideal_sag_rad']:.4f}"
     )
     return 0
 

@@ -9,6 +9,7 @@ bus:
   protocol: 1.0
   baudrate: 1000000        # bps on the wire
   return_delay_time: 0     # 2 us units; 0 = answer at once
+supply_voltage_v: 12.0     # V on the servos' power lines (the simulator's default supply)
 # Joints in chain order. `learn: true` joints form the learner's joint space.
 #   servo_id      Dynamixel ID on the bus (right arm 11-16)
 #   model         MX-64 or MX-28

@@ -13,6 +13,7 @@ bus:
   protocol: 1.0
   baudrate: 1000000        # bps on the wire
   return_delay_time: 0     # 2 us units; 0 = answer at once
+supply_voltage_v: 12.0     # V on the servos' power lines (the simulator's default supply)
 joints:
   - {name: shaft, servo_id: 1, model: MX-64, urdf_joint: shaft, direction: 1, sim_mounting_offset: 2048, limits_deg: [-170, 170], learn: true}
 home_deg: {shaft: 0}

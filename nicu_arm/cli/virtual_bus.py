@@ -12,7 +12,7 @@ from types import FrameType
 from nicu_arm.cli.options import add_robot_argument, add_world_arguments, sim_spec
 from nicu_arm.errors import UsageError
 from nicu_arm.robot_config import load_robot
-from nicu_arm.simulator import SimSpec
+from nicu_arm.simulator import SERVOS, SimSpec
 
 __all__ = ["register", "run"]
 
@@ -27,7 +27,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
             "(in the robot's protocol, 1.0 or 2.0, at its baud rate) as you would /dev/ttyUSB0. "
             "Serves until "
             "SIGINT (Ctrl-C) or SIGTERM. What to serve is a sim: port string (--port) or, "
-            "spelled out, --robot, --physics, --faults, --reality-gap and --gui."
+            "spelled out, --robot, --physics, --servo, --voltage, --faults, --reality-gap and "
+            "--gui."
         ),
     )
     parser.add_argument(
@@ -41,6 +42,20 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "--physics",
         choices=["pybullet", "kinematic"],
         help="what moves the joints: the PyBullet world (default) or a simple speed-limited model",
+    )
+    parser.add_argument(
+        "--servo",
+        choices=SERVOS,
+        help="the servos' motor on PyBullet: 'ideal' (a position source within the torque and "
+        "speed caps) or 'dc' (a DC motor with the gearbox friction BAM measured on real "
+        f"Dynamixels); default {SERVOS[0]}",
+    )
+    parser.add_argument(
+        "--voltage",
+        type=float,
+        metavar="V",
+        help="the servos' supply in volts (default: the robot config's, 12 V on the NICU); "
+        "Present Voltage reads it and the DC motor runs on it",
     )
     parser.add_argument(
         "--realtime",
@@ -70,18 +85,31 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 def _spec(args: argparse.Namespace) -> SimSpec:
     """The simulator to serve: from --port, or from --robot, --physics, --faults, --reality-gap
     and --gui."""
-    spelled_out = [args.robot, args.physics, args.faults, args.reality_gap, args.gui or None]
+    spelled_out = [
+        args.robot,
+        args.physics,
+        args.servo,
+        args.voltage,
+        args.faults,
+        args.reality_gap,
+        args.gui or None,
+    ]
     if args.port is None:
+        if args.voltage is not None and not args.voltage > 0:
+            raise UsageError(f"--voltage must be a number of volts > 0, not {args.voltage:g}")
         return SimSpec(
             args.robot or "nicu",
             args.physics or "pybullet",
             args.faults,
             args.gui,
             args.reality_gap,
+            servo=args.servo or SERVOS[0],
+            voltage=args.voltage,
         )
     if any(option is not None for option in spelled_out):
         raise UsageError(
-            "give --port sim:... or --robot/--physics/--faults/--reality-gap/--gui, not both"
+            "give --port sim:... or --robot/--physics/--servo/--voltage/--faults/--reality-gap/"
+            "--gui, not both"
         )
     return sim_spec(args.port, "virtual-bus")
 

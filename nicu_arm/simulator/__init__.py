@@ -5,7 +5,8 @@ image, firmware, dispatch, virtual bus, pty, faults), which sees the world only 
 interface of :mod:`hal.virtual.joint_model`:
 
 - :mod:`~nicu_arm.simulator.world`: the PyBullet world (URDF, gravity, contacts, time steps);
-- :mod:`~nicu_arm.simulator.motor`: the servo's motor on a PyBullet joint;
+- :mod:`~nicu_arm.simulator.motor`: the servo's motor on a PyBullet joint (ideal or DC), and
+  :mod:`~nicu_arm.simulator.dc_motor`: the DC motor's laws (BAM's friction budget);
 - :mod:`~nicu_arm.simulator.world_urdf` and :mod:`~nicu_arm.simulator.reality_gap`: a robot's
   world built from its URDF, perturbed if asked;
 - :mod:`~nicu_arm.simulator.hardware`: a robot config's virtual servos on a bus and their world;
@@ -35,7 +36,7 @@ if TYPE_CHECKING:
         open_sim_port,
         open_simulator,
     )
-    from nicu_arm.simulator.motor import PyBulletJoint
+    from nicu_arm.simulator.motor import DCMotorJoint, PyBulletJoint
     from nicu_arm.simulator.person import SimulatedPerson
     from nicu_arm.simulator.pictures import (
         CameraView,
@@ -45,7 +46,15 @@ if TYPE_CHECKING:
         render_world,
     )
     from nicu_arm.simulator.reality_gap import RealityGap, parse_reality_gap
-    from nicu_arm.simulator.spec import SIM_SCHEME, Physics, SimSpec, is_sim_port
+    from nicu_arm.simulator.spec import (
+        SERVOS,
+        SIM_SCHEME,
+        Physics,
+        Servo,
+        SimSpec,
+        is_sim_port,
+        parse_voltage,
+    )
     from nicu_arm.simulator.world import PyBulletWorld
 
 _HOMES = {
@@ -60,6 +69,7 @@ _HOMES = {
     "create_virtual_hardware": "hardware",
     "open_sim_port": "hardware",
     "open_simulator": "hardware",
+    "DCMotorJoint": "motor",
     "PyBulletJoint": "motor",
     "SimulatedPerson": "person",
     "CameraView": "pictures",
@@ -69,22 +79,28 @@ _HOMES = {
     "render_world": "pictures",
     "RealityGap": "reality_gap",
     "parse_reality_gap": "reality_gap",
+    "SERVOS": "spec",
     "SIM_SCHEME": "spec",
     "Physics": "spec",
+    "Servo": "spec",
     "SimSpec": "spec",
     "is_sim_port": "spec",
+    "parse_voltage": "spec",
     "PyBulletWorld": "world",
 }
 
 __all__ = [
+    "SERVOS",
     "SIM_SCHEME",
     "CameraIntrinsics",
     "CameraView",
+    "DCMotorJoint",
     "ImageDegradation",
     "Physics",
     "PyBulletJoint",
     "PyBulletWorld",
     "RealityGap",
+    "Servo",
     "SimPort",
     "SimSpec",
     "SimulatedCamera",
@@ -99,6 +115,7 @@ __all__ = [
     "open_sim_port",
     "open_simulator",
     "parse_reality_gap",
+    "parse_voltage",
     "render_png",
     "render_pose",
     "render_world",

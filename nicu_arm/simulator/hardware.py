@@ -27,7 +27,8 @@ from typing import Any, Protocol, TypeVar
 
 import numpy as np
 
-from hal.control_table import control_table
+from hal.control_table import ServoPhysics, control_table
+from hal.motor_model import motor_model
 from hal.units import ticks_to_radians
 from hal.virtual import KinematicJoint, KinematicWorld, VirtualBus, VirtualServo
 from hal.virtual.faults import FaultInjector, parse_fault_spec
@@ -36,8 +37,9 @@ from hal.virtual.port import VirtualPortHandler
 from nicu_arm.errors import SimulatorError, UsageError
 from nicu_arm.kinematics import HandKinematics
 from nicu_arm.robot_config import JointConfig, RobotConfig, load_robot
+from nicu_arm.simulator.dc_motor import DCServo, dc_physics, dc_servo
 from nicu_arm.simulator.reality_gap import RealityGap, parse_reality_gap
-from nicu_arm.simulator.spec import Physics, SimSpec
+from nicu_arm.simulator.spec import SERVOS, Physics, Servo, SimSpec
 from nicu_arm.simulator.world import PyBulletWorld
 from nicu_arm.simulator.world_urdf import HandLoad, write_world_urdf
 
@@ -63,7 +65,11 @@ class Attachment(Protocol):
 AttachmentT = TypeVar("AttachmentT", bound=Attachment)
 
 
-def _servos(robot: RobotConfig, joints: list[JointModel]) -> list[VirtualServo]:
+def _servos(
+    robot: RobotConfig, joints: list[JointModel], physics: list[ServoPhysics] | None = None
+) -> list[VirtualServo]:
+    """The robot's servos on ``joints``, each with its ``physics`` (default: the configs')."""
+    figures = physics or [config.physics for config in robot.joints]
     return [
         VirtualServo(
             model=config.model,
@@ -71,10 +77,21 @@ def _servos(robot: RobotConfig, joints: list[JointModel]) -> list[VirtualServo]:
             baudrate=robot.bus.baudrate,
             joint=joint,
             overrides={"return_delay_time": robot.bus.return_delay_time},
-            physics=config.physics,
+            physics=figures_of_joint,
         )
-        for config, joint in zip(robot.joints, joints, strict=True)
+        for config, joint, figures_of_joint in zip(robot.joints, joints, figures, strict=True)
     ]
+
+
+def _check_voltage(robot: RobotConfig, volts: float) -> None:
+    """A usage error unless every servo of ``robot`` is rated for ``volts``."""
+    for config in robot.joints:
+        low, high = motor_model(config.model).voltage_range_v
+        if not low <= volts <= high:
+            raise UsageError(
+                f"a supply of {volts:g} V is outside the {config.model}'s rated "
+                f"{low:g}-{high:g} V ({robot.name} joint {config.name})"
+            )
 
 
 def _zero_shaft_angle(config: JointConfig) -> float:
@@ -167,25 +184,42 @@ def _pybullet_hardware(
     realtime: bool,
     gap: RealityGap | None,
     load: HandLoad | None,
+    servo: Servo,
+    volts: float,
 ) -> VirtualHardware:
-    scratch = Path(tempfile.mkdtemp(prefix="nicu-arm-world-"))
     backlash = 0.0 if gap is None else math.radians(gap.backlash_deg)
+    motors: list[DCServo | None] = [None] * len(robot.joints)
+    physics = [config.physics for config in robot.joints]
+    if servo == "dc":
+        if backlash > 0:
+            raise UsageError("the DC motor (servo=dc) models no backlash; use servo=ideal")
+        dc_motors = [dc_servo(c.model, c.physics, volts) for c in robot.joints]
+        physics = [dc_physics(f, m) for f, m in zip(physics, dc_motors, strict=True)]
+        motors = list(dc_motors)
+    armatures = {
+        config.urdf_joint: motor.motor.armature_kg_m2
+        for config, motor in zip(robot.joints, motors, strict=True)
+        if motor is not None
+    }
+    scratch = Path(tempfile.mkdtemp(prefix="nicu-arm-world-"))
     world: PyBulletWorld | None = None
     try:
-        urdf = write_world_urdf(robot, gap, scratch, load)
+        urdf = write_world_urdf(robot, gap, scratch, load, armatures)
         world = PyBulletWorld(urdf, gui=gui, realtime=realtime)
         joints: list[JointModel] = [
             world.add_joint(
                 config.urdf_joint,
                 config.direction,
                 config.sim_mounting_offset,
-                config.physics,
+                figures,
                 _zero_shaft_angle(config),
                 backlash,
+                motor,
             )
-            for config in robot.joints
+            for config, figures, motor in zip(robot.joints, physics, motors, strict=True)
         ]
-        bus = VirtualBus(_servos(robot, joints), world=world)
+        bus = VirtualBus(_servos(robot, joints, physics), world=world)
+        bus.set_supply_voltage(volts)
     except BaseException:
         if world is not None:
             world.close()
@@ -202,21 +236,28 @@ def create_virtual_hardware(
     realtime: bool = False,
     gap: RealityGap | None = None,
     load: HandLoad | None = None,
+    servo: Servo = SERVOS[0],
+    voltage: float | None = None,
 ) -> VirtualHardware:
     """The simulated ``robot``; the caller closes it.
 
     ``gui`` opens PyBullet's window (needs a display); ``realtime`` paces simulated time to the
     wall clock, for clients outside this process that expect motion at real speed; ``gap``
-    builds the world from a perturbed copy of the URDF; ``load`` puts a mass on the hand link.
+    builds the world from a perturbed copy of the URDF; ``load`` puts a mass on the hand link;
+    ``servo`` names the motor (:data:`~nicu_arm.simulator.spec.SERVOS`); ``voltage`` is the
+    supply (V, default the config's), which every servo must be rated for.
     """
+    volts = robot.supply_voltage_v if voltage is None else voltage
+    _check_voltage(robot, volts)
     if physics == "kinematic":
         if gui or gap is not None or load is not None:
             raise UsageError("--gui, a reality gap and a load need --physics pybullet")
         bus = build_kinematic_bus(robot)
+        bus.set_supply_voltage(volts)
         world = bus.world
         assert isinstance(world, KinematicWorld)
         return VirtualHardware(robot, bus, world, robot.urdf_path)
-    return _pybullet_hardware(robot, gui, realtime, gap, load)
+    return _pybullet_hardware(robot, gui, realtime, gap, load, servo, volts)
 
 
 @contextmanager
@@ -226,9 +267,13 @@ def build_virtual_hardware(
     *,
     gui: bool = False,
     realtime: bool = False,
+    servo: Servo = SERVOS[0],
+    voltage: float | None = None,
 ) -> Iterator[VirtualHardware]:
     """:func:`create_virtual_hardware` for a ``with`` block (the PyBullet client closes on exit)."""
-    hardware = create_virtual_hardware(robot, physics, gui=gui, realtime=realtime)
+    hardware = create_virtual_hardware(
+        robot, physics, gui=gui, realtime=realtime, servo=servo, voltage=voltage
+    )
     try:
         yield hardware
     finally:
@@ -259,6 +304,8 @@ def create_simulator(spec: SimSpec, *, realtime: bool = False) -> VirtualHardwar
         realtime=realtime,
         gap=gap,
         load=spec.load,
+        servo=spec.servo,
+        voltage=spec.voltage,
     )
     if faults is not None:
         FaultInjector(faults).install(hardware.bus)

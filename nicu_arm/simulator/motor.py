@@ -1,4 +1,8 @@
-"""The MX motor on a PyBullet joint: one servo's output shaft, driven as the firmware drives it.
+"""The servo's motor on a PyBullet joint: one output shaft, driven as the firmware drives it.
+
+Two motors (the ``sim:`` option ``servo=``): :class:`PyBulletJoint`, the ideal position source
+(``servo=ideal``, described first), and :class:`DCMotorJoint`, the DC motor with measured
+friction (``servo=dc``, described last).
 
 :class:`PyBulletJoint` is a :class:`~hal.virtual.joint_model.JointModel`, made by
 :meth:`nicu_arm.simulator.world.PyBulletWorld.add_joint` for each servo of the world. Angles are
@@ -56,6 +60,37 @@ holding torque has pointed past :data:`FLANK_SWITCH_FRACTION` of the stall torqu
 for :data:`FLANK_SWITCH_STEPS` physics steps (the link then moves across the play); while
 it moves, the output stays on its flank; a limp servo keeps its flank. Until the first hold the
 output sits centred in the play.
+
+The DC motor (:class:`DCMotorJoint`; BAM's model of a Dynamixel, see
+:mod:`nicu_arm.simulator.dc_motor`). Before every physics step the world calls
+:meth:`DCMotorJoint.drive_step` with the joint's state and the external torque on it (its share
+of gravity and of the velocity terms, ``-calculateInverseDynamics(q, dq, 0)``; contacts left
+out), and
+
+1. the firmware's position loop (:func:`hal.virtual.position_law.position_duty`, the emulator's
+   side) gives the duty ``u``; the motor gets ``V = u x supply voltage``;
+2. the motor's torque at the output, ``kt / R * (V - kt * w)`` (back-EMF brakes it), is applied as
+   PyBullet ``TORQUE_CONTROL``; a servo whose torque is off applies none (its H-bridge is open);
+3. the gearbox friction (BAM's budget, :func:`~nicu_arm.simulator.dc_motor.friction_budget`) is
+   PyBullet's velocity motor with target 0 and the budget as its force limit: the constraint
+   solver applies the torque that would stop the joint within the step, clipped to the budget,
+   which is BAM's stopping-torque clip (friction stops the joint, never reverses it), solved
+   implicitly with the rest of the arm, so it is stable for links of any inertia;
+4. the armature (the rotor's inertia reflected through the gearbox) is in the world's URDF: PyBullet
+   has no armature, so :func:`~nicu_arm.simulator.world_urdf.write_world_urdf` adds it to the child
+   link's inertia about the joint axis. That is exact on the joint itself; a parent joint whose
+   axis is parallel sees it too (a real rotor adds only ``armature / gear_ratio^2`` there). It is
+   what keeps the explicit motor law stable at the world's 4 ms step on the NICU's 1 g finger
+   links (the back-EMF damping ``kt^2 / R`` over the joint's inertia stays below 0.5 per step).
+
+Reported by a DC joint: Present Load is the motor torque as a fraction of the torque the motor
+gives at stall and full duty at its supply voltage (:func:`~nicu_arm.simulator.dc_motor.dc_physics`:
+Torque Limit 100 % at stall reads 100 %). Moving is 1 while the shaft turns faster than
+:data:`MOVING_SPEED_THRESHOLD`, while the setpoint still travels at the speed cap, or while the duty
+is saturated (stalled at a stop or an obstacle); a joint holding its load short of the goal (the
+compliance of the position loop) has stopped. Not modelled on it: backlash, the motor's
+inductance, the current loop of current-based position mode, Profile Acceleration, the
+resistance's rise with temperature.
 """
 
 from __future__ import annotations
@@ -69,6 +104,8 @@ from hal.control_table import ServoPhysics
 from hal.quiet_output import quiet_output
 from hal.units import rpm_to_rad_s, ticks_to_radians
 from hal.virtual.joint_model import DriveCommand, ShaftState
+from hal.virtual.position_law import LoopState, position_duty
+from nicu_arm.simulator.dc_motor import DCServo, friction_budget
 
 with quiet_output():  # its build banner
     import pybullet as p
@@ -78,6 +115,7 @@ __all__ = [
     "FLANK_SWITCH_STEPS",
     "LIMP_FRICTION_FRACTION",
     "MOVING_SPEED_THRESHOLD",
+    "DCMotorJoint",
     "JointHost",
     "JointInfo",
     "PyBulletJoint",
@@ -322,3 +360,90 @@ class PyBulletJoint:
             force=d.max_torque,
             physicsClientId=client,
         )
+
+
+class DCMotorJoint(PyBulletJoint):
+    """One servo's output shaft turned by a DC motor through its gearbox (module docstring).
+
+    Made by the world's ``add_joint`` with a :class:`~nicu_arm.simulator.dc_motor.DCServo`.
+    Angles in shaft radians, speeds rad/s, torques N*m, counter-clockwise positive as the servo
+    counts ticks.
+    """
+
+    def __init__(
+        self,
+        world: JointHost,
+        info: JointInfo,
+        direction: int,
+        mounting_offset_ticks: int,
+        physics: ServoPhysics,
+        initial_angle: float,
+        servo: DCServo,
+    ) -> None:
+        super().__init__(world, info, direction, mounting_offset_ticks, physics, initial_angle)
+        self.servo = servo
+        self._stall_torque = physics.stall_torque_nm
+        self._no_load_speed = servo.supply_voltage_v * servo.law.max_duty / servo.motor.kt_nm_per_a
+        self._loop = LoopState()
+        self._duty = 0.0
+        self._torque = 0.0  # the motor's torque in the last step, shaft frame, N*m
+
+    @property
+    def duty(self) -> float:
+        """The duty (signed fraction of the supply voltage) in the last physics step."""
+        return self._duty
+
+    @property
+    def current(self) -> float:
+        """The winding current (A) in the last physics step."""
+        return self._torque / self.servo.motor.kt_nm_per_a
+
+    def command(self, drive: DriveCommand) -> None:
+        self._drive = drive  # the motor reads it at every physics step
+
+    def drive_step(self, q: float, dq: float, external: float, dt: float) -> tuple[float, float]:
+        """The motor torque and the friction budget (N*m, URDF joint frame) for the next step of
+        ``dt`` s, the link at URDF angle ``q`` (rad) turning at ``dq`` (rad/s) with ``external``
+        (N*m) acting on it."""
+        direction = self.direction
+        angle = self.shaft_angle(q)
+        velocity = direction * dq
+        servo = self.servo
+        self._duty, self._loop = position_duty(
+            servo.law,
+            self._drive,
+            self._stall_torque,
+            self._no_load_speed,
+            self._loop,
+            angle,
+            velocity,
+            dt,
+        )
+        torque = 0.0
+        if self._drive.torque_enabled and self._drive.max_torque > 0:
+            torque = servo.motor.torque(self._duty * servo.supply_voltage_v, velocity)
+        self._torque = torque
+        budget = friction_budget(servo.motor.friction, torque, direction * external, velocity)
+        return direction * torque, budget
+
+    def _measure(self) -> ShaftState:
+        q, dq, _ = self._world.joint_state(self._info.index)
+        angle = self.shaft_angle(q)
+        velocity = self.direction * dq
+        drive = self._drive
+        cap = self.servo.law.max_duty * min(1.0, drive.max_torque / self._stall_torque)
+        moving = self.driving and (
+            abs(velocity) > MOVING_SPEED_THRESHOLD
+            or self._loop.setpoint != drive.goal_angle
+            or abs(self._duty) >= cap * (1 - 1e-9)
+        )
+        stall = self._stall_torque
+        torque = max(-stall, min(stall, self._torque))
+        return ShaftState(angle=angle, velocity=velocity, torque=torque, moving=moving)
+
+    def take_up_play(self) -> None:
+        raise NotImplementedError("the DC motor models no backlash")
+
+    def _apply(self) -> None:
+        """After a teleport: the loop starts again from where the shaft is."""
+        self._loop = LoopState()

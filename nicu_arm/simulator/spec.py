@@ -1,11 +1,14 @@
 """The ``sim:`` port scheme: a simulated robot behind a port string, like a device path.
 
-``sim:ROBOT?physics=pybullet|kinematic&servo=ideal&faults=SPEC&gap=SPEC&load=KG@M&gui=1``
+``sim:ROBOT?physics=pybullet|kinematic&servo=ideal|dc&voltage=V&faults=SPEC&gap=SPEC&load=KG@M&gui=1``
 names an in-process virtual bus whose servos are ``ROBOT``'s (a shipped robot name or a robot
 YAML path), moved by the PyBullet world (``physics=pybullet``, the default) or by speed-limited
 kinematic joints (``physics=kinematic``: no dynamics, starts in microseconds); ``servo`` names the
 motor of the PyBullet servos (``ideal``: an ideal position source within the torque and speed
-caps). ``faults`` injects seeded bus faults (the grammar of
+caps; ``dc``: the DC motor with measured friction, :mod:`nicu_arm.simulator.motor`), ``voltage``
+their supply in volts (default: the robot config's ``supply_voltage_v``; Present Voltage reads it,
+the DC motor runs on it; outside a servo's rated range it is refused when the robot is built).
+``faults`` injects seeded bus faults (the grammar of
 :func:`hal.virtual.faults.parse_fault_spec`, e.g. ``drop=0.01,corrupt=0.001,seed=7``); ``gap``
 builds the simulated world from a perturbed URDF (:mod:`nicu_arm.simulator.reality_gap`, e.g.
 ``links=0.01,offsets=2,backlash=0.3,seed=1``; PyBullet physics only); ``load=KG@M`` puts a
@@ -18,6 +21,7 @@ only); ``gui=1`` opens PyBullet's window (needs a display).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Literal
 
@@ -26,14 +30,14 @@ from hal.ports import PortAddress, parse_port
 from nicu_arm.simulator.reality_gap import parse_reality_gap
 from nicu_arm.simulator.world_urdf import HandLoad, parse_hand_load
 
-__all__ = ["SERVOS", "SIM_SCHEME", "Physics", "Servo", "SimSpec", "is_sim_port"]
+__all__ = ["SERVOS", "SIM_SCHEME", "Physics", "Servo", "SimSpec", "is_sim_port", "parse_voltage"]
 
 SIM_SCHEME = "sim"
 
 Physics = Literal["pybullet", "kinematic"]
 _PHYSICS: tuple[Physics, ...] = ("pybullet", "kinematic")
-Servo = Literal["ideal"]
-SERVOS: tuple[Servo, ...] = ("ideal",)
+Servo = Literal["ideal", "dc"]
+SERVOS: tuple[Servo, ...] = ("ideal", "dc")
 """The motors a PyBullet servo can have (``servo=``), the default first."""
 _FLAGS = {"0": False, "1": True, "false": False, "true": True}
 
@@ -49,12 +53,14 @@ class SimSpec:
     gap: str | None = None
     load: HandLoad | None = None
     servo: Servo = SERVOS[0]
+    voltage: float | None = None
+    """Supply voltage (V); None: the robot config's."""
 
     @classmethod
     def from_address(cls, address: PortAddress) -> SimSpec:
         """The spec of a parsed ``sim:`` address; :class:`ConfigError` for an unknown option or
         value, naming the valid ones."""
-        known = {"physics", "faults", "gap", "gui", "load", "servo"}
+        known = {"physics", "faults", "gap", "gui", "load", "servo", "voltage"}
         for key in address.options:
             if key not in known:
                 raise ConfigError(
@@ -81,9 +87,12 @@ class SimSpec:
         servo = address.options.get("servo", SERVOS[0])
         if servo not in SERVOS:
             raise ConfigError(address.text, "servo", f"expected one of {', '.join(SERVOS)}")
-        if servo != SERVOS[0] and physics != "pybullet":
-            raise ConfigError(address.text, "servo", "the motor model needs physics=pybullet")
-        return cls(address.target, physics, faults, _FLAGS[gui_text], gap, load, servo)
+        if "servo" in address.options and physics != "pybullet":
+            raise ConfigError(address.text, "servo", "a motor needs physics=pybullet")
+        voltage = None
+        if "voltage" in address.options:
+            voltage = parse_voltage(address.options["voltage"], address.text)
+        return cls(address.target, physics, faults, _FLAGS[gui_text], gap, load, servo, voltage)
 
     def port_string(self) -> str:
         """The ``sim:`` port string of this spec (options at their defaults left out)."""
@@ -98,10 +107,23 @@ class SimSpec:
             options.append(f"load={self.load}")
         if self.servo != SERVOS[0]:
             options.append(f"servo={self.servo}")
+        if self.voltage is not None:
+            options.append(f"voltage={self.voltage:g}")
         if self.gui:
             options.append("gui=1")
         query = "?" + "&".join(options) if options else ""
         return f"{SIM_SCHEME}:{self.robot}{query}"
+
+
+def parse_voltage(text: str, source: str = "voltage") -> float:
+    """A supply voltage (V, a number > 0); :class:`ConfigError` otherwise."""
+    try:
+        volts = float(text)
+    except ValueError:
+        volts = math.nan
+    if not 0 < volts < math.inf:
+        raise ConfigError(source, "voltage", f"expected volts, a number > 0, got {text!r}")
+    return volts
 
 
 def is_sim_port(text: str) -> bool:

@@ -52,7 +52,8 @@ import numpy as np
 from hal.control_table import ServoPhysics
 from hal.errors import NotConnectedError
 from hal.quiet_output import quiet_output
-from nicu_arm.simulator.motor import JointInfo, PyBulletJoint
+from nicu_arm.simulator.dc_motor import DCServo
+from nicu_arm.simulator.motor import DCMotorJoint, JointInfo, PyBulletJoint
 
 with quiet_output():  # its build banner
     import pybullet as p
@@ -126,6 +127,8 @@ class PyBulletWorld:
         :class:`~hal.virtual.bus.VirtualBus` whose clock runs ahead lazily sets it to catch up."""
         self._joints: dict[str, PyBulletJoint] = {}
         self._with_play: list[PyBulletJoint] = []  # servo joints with backlash
+        self._motors: list[DCMotorJoint] = []  # servo joints turned by DC motors
+        self._motor_slots: list[int] = []  # each motor's place among the movable joints
         self._held: dict[int, float] = {}
         self.client_id: int = p.connect(p.GUI if gui else p.DIRECT)
         if self.client_id < 0:
@@ -176,6 +179,7 @@ class PyBulletWorld:
             if info.movable:
                 self._held[index] = 0.0
                 self._hold(index)
+        self._movable_indices = [info.index for info in self._info.values() if info.movable]
         self._ignore_welded_pairs()
 
     def _ignore_welded_pairs(self) -> None:
@@ -212,7 +216,10 @@ class PyBulletWorld:
             cid = self.client_id
             step = p.stepSimulation
             with_play = self._with_play
+            motors = self._motors
             for _ in range(steps):
+                if motors:
+                    self._drive_motors()
                 step(physicsClientId=cid)
                 for joint in with_play:  # the play is taken up as the load turns, step by step
                     joint.take_up_play()
@@ -220,6 +227,34 @@ class PyBulletWorld:
             self.revision += 1
         if self.realtime:
             self._pace()
+
+    def _drive_motors(self) -> None:
+        """Set the DC motors' torques and friction budgets for the next step (see
+        :class:`~nicu_arm.simulator.motor.DCMotorJoint`)."""
+        cid, body = self.client_id, self.body_id
+        movable = self._movable_indices
+        states = p.getJointStates(body, movable, physicsClientId=cid)
+        q = [s[0] for s in states]
+        dq = [s[1] for s in states]
+        bias = p.calculateInverseDynamics(body, q, dq, [0.0] * len(q), physicsClientId=cid)
+        torques, budgets = [], []
+        dt = self.time_step
+        for joint, slot in zip(self._motors, self._motor_slots, strict=True):
+            torque, budget = joint.drive_step(q[slot], dq[slot], -bias[slot], dt)
+            torques.append(torque)
+            budgets.append(budget)
+        indices = [movable[slot] for slot in self._motor_slots]
+        p.setJointMotorControlArray(
+            body,
+            indices,
+            p.VELOCITY_CONTROL,
+            targetVelocities=[0.0] * len(indices),
+            forces=budgets,
+            physicsClientId=cid,
+        )
+        p.setJointMotorControlArray(
+            body, indices, p.TORQUE_CONTROL, forces=torques, physicsClientId=cid
+        )
 
     def _pace(self) -> None:
         now = time.perf_counter()
@@ -244,6 +279,7 @@ class PyBulletWorld:
         physics: ServoPhysics,
         initial_angle: float,
         backlash: float = 0.0,
+        servo: DCServo | None = None,
     ) -> PyBulletJoint:
         """Put a servo on ``urdf_joint`` and return its shaft.
 
@@ -251,16 +287,40 @@ class PyBulletWorld:
         the other way round; ``mounting_offset_ticks`` the tick at which the URDF angle is zero.
         The joint is teleported to the shaft angle ``initial_angle`` (rad), which must map inside
         the URDF limits, and starts limp. ``backlash``: radians of play between the servo's output
-        and the link (:class:`PyBulletJoint`).
+        and the link (:class:`PyBulletJoint`). ``servo``: the DC motor that turns it
+        (:class:`~nicu_arm.simulator.motor.DCMotorJoint`, no backlash; ``physics`` then gives
+        its stall torque and no-load speed, :func:`~nicu_arm.simulator.dc_motor.dc_physics`);
+        without one the ideal motor. The first DC motor switches PyBullet's default body damping
+        (0.04 on every link's speed) off: in that world the gearboxes' friction damps the arm
+        (with it, BAM's dropped pendulum came to rest 0.07 rad from the model's).
         """
         if direction not in (1, -1):
             raise ValueError(f"direction must be +1 or -1, not {direction}")
         info = self._movable(urdf_joint)
         if urdf_joint in self._joints:
             raise ValueError(f"joint {urdf_joint!r} already has a servo")
-        joint = PyBulletJoint(
-            self, info, direction, mounting_offset_ticks, physics, initial_angle, backlash
-        )
+        joint: PyBulletJoint
+        if servo is not None:
+            if backlash > 0:
+                raise ValueError("the DC motor models no backlash; use the ideal motor")
+            joint = DCMotorJoint(
+                self, info, direction, mounting_offset_ticks, physics, initial_angle, servo
+            )
+            if not self._motors:  # the gearbox's friction is all the damping there is
+                p.changeDynamics(
+                    self.body_id,
+                    -1,
+                    linearDamping=0.0,
+                    angularDamping=0.0,
+                    physicsClientId=self.client_id,
+                )
+            self._motors.append(joint)
+            movable = self._movable_indices
+            self._motor_slots.append(movable.index(info.index))
+        else:
+            joint = PyBulletJoint(
+                self, info, direction, mounting_offset_ticks, physics, initial_angle, backlash
+            )
         self._held.pop(info.index)
         self._joints[urdf_joint] = joint
         if backlash > 0:

@@ -18,6 +18,13 @@ and a configured camera's link and the link it hides.
 A hand load (:class:`HandLoad`, the ``sim:`` option ``load=KG@M``) replaces the hand link's
 inertial: a point-like mass of KG kilograms (its own inertia kept) whose centre lies M metres from
 the hand's joint, along the direction the link's centre of mass lay (the pendulum bench's arm).
+Armature (the DC motor's rotor inertia reflected through its gearbox, kg*m^2; ``servo=dc``):
+PyBullet has no armature, so it goes onto the child link of the servo's joint as a flywheel disc
+centred on the link's centre of mass: the armature about the joint's axis and half of it about
+each axis across it (``I + J/2 (1 + a a^T)`` in the link's inertial frame, ``a`` the axis there;
+the least a rigid body can carry, as PyBullet rejects an inertia that breaks the triangle
+inequality). That is exact on the joint; a parent joint sees it too, in full along a parallel
+axis and half across (see :mod:`nicu_arm.simulator.motor`).
 The software's own kinematics, collision check and test sets keep reading the robot's URDF.
 """
 
@@ -25,6 +32,7 @@ from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -66,12 +74,17 @@ def parse_hand_load(text: str, source: str = "load") -> HandLoad:
 
 
 def write_world_urdf(
-    robot: RobotConfig, gap: RealityGap | None, directory: Path, load: HandLoad | None = None
+    robot: RobotConfig,
+    gap: RealityGap | None,
+    directory: Path,
+    load: HandLoad | None = None,
+    armatures: Mapping[str, float] | None = None,
 ) -> Path:
     """Write the world's copy of ``robot``'s URDF into ``directory`` and return its path: joints
     without a servo welded at zero, links that cannot move folded into the base link, ``gap``'s
-    errors on the chain base link -> hand link, ``load`` on the hand link; mesh file names made
-    absolute so the copy loads from anywhere."""
+    errors on the chain base link -> hand link, ``load`` on the hand link, the ``armatures``
+    (kg*m^2 by URDF joint name) on the joints' child links; mesh file names made absolute so the
+    copy loads from anywhere."""
     source = robot.urdf_path
     tree = ET.parse(source)
     root = tree.getroot()
@@ -84,6 +97,8 @@ def write_world_urdf(
         perturb_chain(root, robot.base_link, robot.hand_link, gap, str(source))
     if load is not None:
         _put_load(root, robot.hand_link, load, str(source))
+    for joint_name, armature in (armatures or {}).items():
+        _add_armature(root, joint_name, armature, str(source))
     for mesh in root.iter("mesh"):
         name = mesh.get("filename", "")
         if name and "://" not in name and not Path(name).is_absolute():
@@ -112,6 +127,38 @@ def _put_load(root: ET.Element, hand_link: str, load: HandLoad, source: str) -> 
     scale = load.distance_m / length
     origin.set("xyz", " ".join(f"{v * scale:.9g}" for v in centre))
     mass.set("value", f"{load.mass_kg:.9g}")
+
+
+def _add_armature(root: ET.Element, joint_name: str, armature: float, source: str) -> None:
+    """Add ``armature`` (kg*m^2) to the inertia of the joint's child link about its axis."""
+    joint = next((j for j in root.iter("joint") if j.get("name") == joint_name), None)
+    child = None if joint is None else joint.find("child")
+    link_name = None if child is None else child.get("link")
+    link = next((k for k in root.iter("link") if k.get("name") == link_name), None)
+    inertial = None if link is None else link.find("inertial")
+    inertia = None if inertial is None else inertial.find("inertia")
+    if joint is None or inertial is None or inertia is None:
+        raise ConfigError(source, joint_name, "a servo joint needs a child link with an inertia")
+    axis_element = joint.find("axis")
+    axis_text = "1 0 0" if axis_element is None else axis_element.get("xyz", "1 0 0")
+    axis = np.array([float(v) for v in axis_text.split()])
+    frame = origin_transform(inertial, source, f"{link_name}.inertial")[:3, :3]
+    axis = frame.T @ (axis / np.linalg.norm(axis))  # in the inertial frame
+    # a flywheel disc: J about the axis, J/2 about each axis across it (J/2 (1 + a a^T))
+    added = armature / 2 * (np.eye(3) + np.outer(axis, axis))
+    for (row, column), name in _INERTIA_CELLS.items():
+        value = float(inertia.get(name, "0")) + added[row, column]
+        inertia.set(name, f"{value:.9g}")
+
+
+_INERTIA_CELLS = {
+    (0, 0): "ixx",
+    (0, 1): "ixy",
+    (0, 2): "ixz",
+    (1, 1): "iyy",
+    (1, 2): "iyz",
+    (2, 2): "izz",
+}
 
 
 def _named_links(robot: RobotConfig) -> set[str]:

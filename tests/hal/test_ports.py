@@ -88,7 +88,10 @@ def test_sim_spec_round_trip_and_refusals() -> None:
     assert is_sim_port(text) and not is_sim_port("/dev/ttyUSB0")
     assert SimSpec.from_address(parse_port(text)) == spec
     assert SimSpec("nicu").port_string() == "sim:nicu"
-    with pytest.raises(ConfigError, match="known: faults, gap, gui, physics"):
+    motor = SimSpec.from_address(parse_port("sim:pendulum-mx64?servo=dc&voltage=11.5"))
+    assert (motor.servo, motor.voltage) == ("dc", 11.5)
+    assert SimSpec.from_address(parse_port(motor.port_string())) == motor
+    with pytest.raises(ConfigError, match="known: faults, gap, gui, load, physics, servo, voltage"):
         SimSpec.from_address(parse_port("sim:nicu?speed=2"))
     with pytest.raises(ConfigError, match="pybullet, kinematic"):
         SimSpec.from_address(parse_port("sim:nicu?physics=mujoco"))

@@ -73,3 +73,27 @@ def test_sigint_stops_cleanly_and_renders(tmp_path: Path) -> None:
     process.send_signal(signal.SIGINT)
     assert process.wait(timeout=20) == 0
     assert picture.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_serves_the_dc_motor_at_the_voltage_asked_for() -> None:
+    """``--servo dc --voltage 11``: the bench's MX-64 answers and reads 11 V."""
+    command = ["virtual-bus", "--robot", "pendulum-mx64", "--servo", "dc", "--voltage", "11"]
+    process = subprocess.Popen(
+        [sys.executable, "-m", "nicu_arm", *command],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert process.stdout is not None
+    try:
+        path = process.stdout.readline().strip()
+        table = control_table("MX-64")
+        with Bus.open(path, 1_000_000, protocol=1.0) as bus:
+            assert bus.ping(1) == table.model_number
+            assert bus.read(1, table, "present_voltage") == 110
+        process.send_signal(signal.SIGTERM)
+        assert process.wait(timeout=20) == 0
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait(timeout=10)

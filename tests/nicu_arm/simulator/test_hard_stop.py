@@ -3,6 +3,8 @@ limit, then the overload shutdown after its hold time. Through the real SDK."""
 
 from __future__ import annotations
 
+import pytest
+
 from hal.bus import Bus
 from hal.control_table import control_table
 from hal.errors import OverloadError
@@ -10,14 +12,16 @@ from hal.units import radians_to_ticks
 from hal.virtual.port import open_virtual_port
 from nicu_arm.robot_config import load_robot
 from nicu_arm.simulator.hardware import build_virtual_hardware
+from nicu_arm.simulator.spec import SERVOS, Servo
 
 
-def test_pushing_into_the_stop_reads_full_load_then_trips_overload() -> None:
+@pytest.mark.parametrize("servo", SERVOS)
+def test_pushing_into_the_stop_reads_full_load_then_trips_overload(servo: Servo) -> None:
     robot = load_robot("nicu")
     joint = robot.joint("elbow")
     table = control_table(joint.model)
     elbow = joint.servo_id
-    with build_virtual_hardware(robot) as hardware:
+    with build_virtual_hardware(robot, servo=servo) as hardware:
         bus = Bus(open_virtual_port(hardware.bus, robot.bus.baudrate), robot.bus.baudrate)
         upper = hardware.pybullet_world().joint_limits(joint.urdf_joint)[1]
         beyond = joint.sim_mounting_offset + radians_to_ticks(joint.direction * (upper + 0.3), 4096)

@@ -1,0 +1,120 @@
+"""The servo as BAM models a Dynamixel: a DC motor behind its firmware's law, with gearbox friction.
+
+Duclusaud, Passault, Padois, Ly, "Extended Friction Models for the Physics Simulation of Servo
+Actuators", ICRA 2025, arXiv 2410.08650 (Rhoban/bam, Apache-2.0). The numbers are data
+(:mod:`hal.motor_model`, ``firmware_config/motors/``); here are the laws the simulator applies:
+
+- :class:`DCServo` and :func:`dc_servo`: the motor that turns one joint (the model's own, or one
+  rated for a joint's ``actuator``) and its supply voltage;
+- :func:`dc_physics`: the stall torque and no-load speed that motor has at full duty and that
+  voltage, the scale of Torque Limit, Present Load and the speed caps;
+- :func:`friction_budget`: BAM's friction budget (models m1..m6), the largest torque the gearbox
+  opposes to motion; the simulator applies it as a clip of the stopping torque
+  (:class:`~nicu_arm.simulator.motor.DCMotorJoint`).
+
+The firmware's own law (duty from the position error) is the emulator's:
+:func:`hal.virtual.position_law.position_duty`. Units: N*m, rad/s, V, A at the output shaft.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+from hal.control_table import ServoPhysics, control_table
+from hal.motor_model import Friction, MotorParameters, PositionLaw, motor_model
+from hal.units import RPM_TO_RAD_S, rpm_to_rad_s
+
+__all__ = ["RATED_VOLTAGE_V", "DCServo", "dc_physics", "dc_servo", "friction_budget"]
+
+RATED_VOLTAGE_V = 12.0
+"""The voltage of the control tables' stall torque and no-load speed (and of an ``actuator``'s)."""
+
+
+@dataclass(frozen=True)
+class DCServo:
+    """What turns one joint: the firmware's ``law``, the ``motor`` at the output shaft and the
+    ``supply_voltage_v`` (V) across the H-bridge."""
+
+    law: PositionLaw
+    motor: MotorParameters
+    supply_voltage_v: float
+
+
+def dc_servo(model: str, physics: ServoPhysics, supply_voltage_v: float) -> DCServo:
+    """The DC servo of the control-table ``model`` turning a joint with ``physics``.
+
+    With the model's own figures (stall torque, no-load speed) that is its motor file's default
+    variant. A joint with an ``actuator`` of its own (SURALP) gets a motor with the same law and
+    friction shape, rated for the actuator: at :data:`RATED_VOLTAGE_V` and full duty it stalls at
+    the actuator's stall torque and runs free at its no-load speed; the armature and the
+    friction torques scale with the stall torque.
+    """
+    entry = motor_model(model)
+    motor = entry.parameters()
+    own = control_table(model).physical
+    if (physics.stall_torque_nm, physics.no_load_speed_rpm) != (
+        own.stall_torque_nm,
+        own.no_load_speed_rpm,
+    ):
+        full = RATED_VOLTAGE_V * entry.firmware.max_duty
+        no_load = rpm_to_rad_s(physics.no_load_speed_rpm)
+        kt = full / no_load
+        scale = physics.stall_torque_nm / own.stall_torque_nm
+        friction = motor.friction
+        motor = MotorParameters(
+            kt_nm_per_a=kt,
+            resistance_ohm=kt * full / physics.stall_torque_nm,
+            armature_kg_m2=motor.armature_kg_m2 * scale,
+            friction=dataclasses.replace(
+                friction,
+                friction_base=friction.friction_base * scale,
+                friction_stribeck=friction.friction_stribeck * scale,
+                friction_viscous=friction.friction_viscous * scale,
+            ),
+        )
+    return DCServo(entry.firmware, motor, supply_voltage_v)
+
+
+def dc_physics(physics: ServoPhysics, servo: DCServo) -> ServoPhysics:
+    """``physics`` with the stall torque and no-load speed the DC servo has at full duty and its
+    supply voltage: the scale of Torque Limit, Present Load and the speed caps."""
+    motor = servo.motor
+    volts = servo.law.max_duty * servo.supply_voltage_v
+    return dataclasses.replace(
+        physics,
+        stall_torque_nm=motor.torque(volts, 0.0),
+        no_load_speed_rpm=volts / motor.kt_nm_per_a / RPM_TO_RAD_S,
+    )
+
+
+def friction_budget(friction: Friction, motor: float, external: float, velocity: float) -> float:
+    """BAM's friction budget (N*m): the largest torque the gearbox can oppose to motion, for a
+    ``motor`` torque and an ``external`` torque (N*m) on a shaft turning at ``velocity`` (rad/s);
+    the terms of :class:`hal.motor_model.Friction`."""
+    speed = abs(velocity)
+    budget = friction.friction_base + friction.friction_viscous * speed
+    stribeck = 0.0
+    if friction.stribeck:
+        stribeck = math.exp(-((speed / friction.dtheta_stribeck) ** friction.alpha))
+        budget += stribeck * friction.friction_stribeck
+    if friction.model in ("m3", "m4"):
+        gearbox = abs(external - motor)
+        budget += (
+            friction.load_friction_base + stribeck * friction.load_friction_stribeck
+        ) * gearbox
+    elif friction.directional:
+        budget += abs(
+            friction.load_friction_external * external - friction.load_friction_motor * motor
+        )
+        budget += stribeck * abs(
+            friction.load_friction_external_stribeck * external
+            - friction.load_friction_motor_stribeck * motor
+        )
+        if friction.model == "m6" and (external < 0) != (motor < 0):  # opposing torques
+            if abs(external) < abs(motor):
+                budget += stribeck * friction.load_friction_external_quad * external * external
+            elif abs(external) > abs(motor):
+                budget += stribeck * friction.load_friction_motor_quad * motor * motor
+    return budget
