@@ -35,8 +35,9 @@ DEFAULT_ROBOT = "nicu"
 
 PORT_FORMS = (
     "a serial device (/dev/ttyUSB0, /dev/serial/by-id/..., COM3, or the pty printed by "
-    "`nicu-arm virtual-bus`), or sim:ROBOT[?physics=pybullet|kinematic&faults=SPEC&gap=SPEC"
-    "&gui=1] for the simulator (e.g. sim:nicu, 'sim:nicu?physics=kinematic&faults=drop=0.01')"
+    "`nicu-arm virtual-bus`), or sim:ROBOT[?physics=pybullet|kinematic&servo=ideal|dc"
+    "&voltage=V&faults=SPEC&gap=SPEC&load=KG@M&gui=1] for the simulator (e.g. sim:nicu, "
+    "'sim:nicu?servo=dc&voltage=11', 'sim:nicu?physics=kinematic&faults=drop=0.01')"
 )
 """How a port is written, for ``--help`` texts."""
 

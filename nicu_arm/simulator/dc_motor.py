@@ -20,13 +20,22 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from hal.control_table import ServoPhysics, control_table
 from hal.motor_model import Friction, MotorParameters, PositionLaw, motor_model
 from hal.units import RPM_TO_RAD_S, rpm_to_rad_s
 
-__all__ = ["RATED_VOLTAGE_V", "DCServo", "dc_physics", "dc_servo", "friction_budget"]
+__all__ = [
+    "RATED_VOLTAGE_V",
+    "Budget",
+    "DCServo",
+    "budget_of",
+    "dc_physics",
+    "dc_servo",
+    "friction_budget",
+]
 
 RATED_VOLTAGE_V = 12.0
 """The voltage of the control tables' stall torque and no-load speed (and of an ``actuator``'s)."""
@@ -89,32 +98,67 @@ def dc_physics(physics: ServoPhysics, servo: DCServo) -> ServoPhysics:
     )
 
 
+Budget = Callable[[float, float, float], float]
+"""A friction budget (N*m) of (motor torque N*m, external torque N*m, velocity rad/s)."""
+
+
 def friction_budget(friction: Friction, motor: float, external: float, velocity: float) -> float:
     """BAM's friction budget (N*m): the largest torque the gearbox can oppose to motion, for a
     ``motor`` torque and an ``external`` torque (N*m) on a shaft turning at ``velocity`` (rad/s);
     the terms of :class:`hal.motor_model.Friction`."""
-    speed = abs(velocity)
-    budget = friction.friction_base + friction.friction_viscous * speed
-    stribeck = 0.0
-    if friction.stribeck:
-        stribeck = math.exp(-((speed / friction.dtheta_stribeck) ** friction.alpha))
-        budget += stribeck * friction.friction_stribeck
+    return budget_of(friction)(motor, external, velocity)
+
+
+def budget_of(friction: Friction) -> Budget:
+    """:func:`friction_budget` of ``friction`` as a function of (motor, external, velocity),
+    its constants bound once (the world calls it for every joint at every physics step)."""
+    base, viscous = friction.friction_base, friction.friction_viscous
+    static = friction.friction_stribeck if friction.stribeck else 0.0
+    per_speed, alpha = 1.0 / friction.dtheta_stribeck, friction.alpha
+    exp = math.exp  # the Stribeck factor exp(-|w / dtheta|^alpha): 1 at rest, towards 0 moving
+
+    if friction.model in ("m1", "m2"):
+
+        def plain(motor: float, external: float, velocity: float) -> float:
+            speed = abs(velocity)
+            return base + viscous * speed + (static * exp(-((speed * per_speed) ** alpha)))
+
+        return plain
     if friction.model in ("m3", "m4"):
-        gearbox = abs(external - motor)
-        budget += (
-            friction.load_friction_base + stribeck * friction.load_friction_stribeck
-        ) * gearbox
-    elif friction.directional:
-        budget += abs(
-            friction.load_friction_external * external - friction.load_friction_motor * motor
-        )
-        budget += stribeck * abs(
-            friction.load_friction_external_stribeck * external
-            - friction.load_friction_motor_stribeck * motor
-        )
-        if friction.model == "m6" and (external < 0) != (motor < 0):  # opposing torques
+        load, load_static = friction.load_friction_base, friction.load_friction_stribeck
+        has_stribeck = friction.stribeck
+
+        def loaded(motor: float, external: float, velocity: float) -> float:
+            speed = abs(velocity)
+            s = exp(-((speed * per_speed) ** alpha)) if has_stribeck else 0.0
+            return (
+                base
+                + viscous * speed
+                + s * static
+                + (load + s * load_static) * abs(external - motor)
+            )
+
+        return loaded
+    k_motor, k_external = friction.load_friction_motor, friction.load_friction_external
+    ks_motor = friction.load_friction_motor_stribeck
+    ks_external = friction.load_friction_external_stribeck
+    quad_motor, quad_external = (
+        friction.load_friction_motor_quad,
+        friction.load_friction_external_quad,
+    )
+    quadratic = friction.model == "m6"
+
+    def directional(motor: float, external: float, velocity: float) -> float:
+        speed = abs(velocity)
+        s = exp(-((speed * per_speed) ** alpha))
+        budget = base + viscous * speed + s * static
+        budget += abs(k_external * external - k_motor * motor)
+        budget += s * abs(ks_external * external - ks_motor * motor)
+        if quadratic and (external < 0) != (motor < 0):  # opposing torques
             if abs(external) < abs(motor):
-                budget += stribeck * friction.load_friction_external_quad * external * external
+                budget += s * quad_external * external * external
             elif abs(external) > abs(motor):
-                budget += stribeck * friction.load_friction_motor_quad * motor * motor
-    return budget
+                budget += s * quad_motor * motor * motor
+        return budget
+
+    return directional

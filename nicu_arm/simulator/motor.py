@@ -105,7 +105,7 @@ from hal.quiet_output import quiet_output
 from hal.units import rpm_to_rad_s, ticks_to_radians
 from hal.virtual.joint_model import DriveCommand, ShaftState
 from hal.virtual.position_law import LoopState, position_duty
-from nicu_arm.simulator.dc_motor import DCServo, friction_budget
+from nicu_arm.simulator.dc_motor import DCServo, budget_of
 
 with quiet_output():  # its build banner
     import pybullet as p
@@ -387,6 +387,8 @@ class DCMotorJoint(PyBulletJoint):
         self._loop = LoopState()
         self._duty = 0.0
         self._torque = 0.0  # the motor's torque in the last step, shaft frame, N*m
+        self._budget = budget_of(servo.motor.friction)
+        self._kt_per_ohm = servo.motor.kt_nm_per_a / servo.motor.resistance_ohm
 
     @property
     def duty(self) -> float:
@@ -420,11 +422,11 @@ class DCMotorJoint(PyBulletJoint):
             dt,
         )
         torque = 0.0
-        if self._drive.torque_enabled and self._drive.max_torque > 0:
-            torque = servo.motor.torque(self._duty * servo.supply_voltage_v, velocity)
+        if self._duty or (self._drive.torque_enabled and self._drive.max_torque > 0):
+            kt = servo.motor.kt_nm_per_a  # kt / R * (V - kt w), inlined: every joint, every step
+            torque = self._kt_per_ohm * (self._duty * servo.supply_voltage_v - kt * velocity)
         self._torque = torque
-        budget = friction_budget(servo.motor.friction, torque, direction * external, velocity)
-        return direction * torque, budget
+        return direction * torque, self._budget(torque, direction * external, velocity)
 
     def _measure(self) -> ShaftState:
         q, dq, _ = self._world.joint_state(self._info.index)
