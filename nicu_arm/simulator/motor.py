@@ -67,7 +67,7 @@ The DC motor (:class:`DCMotorJoint`; BAM's model of a Dynamixel, see
 of gravity and of the velocity terms, ``-calculateInverseDynamics(q, dq, 0)``; contacts left
 out), and
 
-1. the firmware's position loop (:func:`hal.virtual.position_law.position_duty`, the emulator's
+1. the firmware's position loop (:class:`hal.virtual.position_law.PositionLoop`, the emulator's
    side) gives the duty ``u``; the motor gets ``V = u x supply voltage``;
 2. the motor's torque at the output, ``kt / R * (V - kt * w)`` (back-EMF brakes it), is applied as
    PyBullet ``TORQUE_CONTROL``; a servo whose torque is off applies none (its H-bridge is open);
@@ -104,7 +104,7 @@ from hal.control_table import ServoPhysics
 from hal.quiet_output import quiet_output
 from hal.units import rpm_to_rad_s, ticks_to_radians
 from hal.virtual.joint_model import DriveCommand, ShaftState
-from hal.virtual.position_law import LoopState, position_duty
+from hal.virtual.position_law import PositionLoop
 from nicu_arm.simulator.dc_motor import DCServo, budget_of
 
 with quiet_output():  # its build banner
@@ -383,12 +383,16 @@ class DCMotorJoint(PyBulletJoint):
         super().__init__(world, info, direction, mounting_offset_ticks, physics, initial_angle)
         self.servo = servo
         self._stall_torque = physics.stall_torque_nm
-        self._no_load_speed = servo.supply_voltage_v * servo.law.max_duty / servo.motor.kt_nm_per_a
-        self._loop = LoopState()
+        no_load_speed = servo.supply_voltage_v * servo.law.max_duty / servo.motor.kt_nm_per_a
+        self._loop = PositionLoop(servo.law, physics.stall_torque_nm, no_load_speed)
         self._duty = 0.0
         self._torque = 0.0  # the motor's torque in the last step, shaft frame, N*m
         self._budget = budget_of(servo.motor.friction)
-        self._kt_per_ohm = servo.motor.kt_nm_per_a / servo.motor.resistance_ohm
+        # kt / R * (V - kt w) as (volts_gain * duty - brake * w): bound once, used every step
+        kt, resistance = servo.motor.kt_nm_per_a, servo.motor.resistance_ohm
+        self._volts_gain = kt / resistance * servo.supply_voltage_v
+        self._brake = kt * kt / resistance
+        self._zero_angle = self._offset  # shaft angle = direction * q + offset
 
     @property
     def duty(self) -> float:
@@ -408,23 +412,12 @@ class DCMotorJoint(PyBulletJoint):
         ``dt`` s, the link at URDF angle ``q`` (rad) turning at ``dq`` (rad/s) with ``external``
         (N*m) acting on it."""
         direction = self.direction
-        angle = self.shaft_angle(q)
         velocity = direction * dq
-        servo = self.servo
-        self._duty, self._loop = position_duty(
-            servo.law,
-            self._drive,
-            self._stall_torque,
-            self._no_load_speed,
-            self._loop,
-            angle,
-            velocity,
-            dt,
-        )
+        drive = self._drive
+        duty = self._duty = self._loop.duty(drive, direction * q + self._zero_angle, velocity, dt)
         torque = 0.0
-        if self._duty or (self._drive.torque_enabled and self._drive.max_torque > 0):
-            kt = servo.motor.kt_nm_per_a  # kt / R * (V - kt w), inlined: every joint, every step
-            torque = self._kt_per_ohm * (self._duty * servo.supply_voltage_v - kt * velocity)
+        if duty or (drive.torque_enabled and drive.max_torque > 0):  # else the bridge is open
+            torque = self._volts_gain * duty - self._brake * velocity
         self._torque = torque
         return direction * torque, self._budget(torque, direction * external, velocity)
 
@@ -433,11 +426,10 @@ class DCMotorJoint(PyBulletJoint):
         angle = self.shaft_angle(q)
         velocity = self.direction * dq
         drive = self._drive
-        cap = self.servo.law.max_duty * min(1.0, drive.max_torque / self._stall_torque)
         moving = self.driving and (
             abs(velocity) > MOVING_SPEED_THRESHOLD
             or self._loop.setpoint != drive.goal_angle
-            or abs(self._duty) >= cap * (1 - 1e-9)
+            or abs(self._duty) >= self._loop.cap(drive) * (1 - 1e-9)
         )
         stall = self._stall_torque
         torque = max(-stall, min(stall, self._torque))
@@ -448,4 +440,4 @@ class DCMotorJoint(PyBulletJoint):
 
     def _apply(self) -> None:
         """After a teleport: the loop starts again from where the shaft is."""
-        self._loop = LoopState()
+        self._loop.reset()

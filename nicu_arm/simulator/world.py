@@ -129,6 +129,7 @@ class PyBulletWorld:
         self._with_play: list[PyBulletJoint] = []  # servo joints with backlash
         self._motors: list[DCMotorJoint] = []  # servo joints turned by DC motors
         self._motor_slots: list[int] = []  # each motor's place among the movable joints
+        self._motor_indices: list[int] = []  # and its PyBullet joint index
         self._held: dict[int, float] = {}
         self.client_id: int = p.connect(p.GUI if gui else p.DIRECT)
         if self.client_id < 0:
@@ -180,6 +181,7 @@ class PyBulletWorld:
                 self._held[index] = 0.0
                 self._hold(index)
         self._movable_indices = [info.index for info in self._info.values() if info.movable]
+        self._zero_accelerations = [0.0] * len(self._movable_indices)
         self._ignore_welded_pairs()
 
     def _ignore_welded_pairs(self) -> None:
@@ -232,26 +234,27 @@ class PyBulletWorld:
         """Set the DC motors' torques and friction budgets for the next step (see
         :class:`~nicu_arm.simulator.motor.DCMotorJoint`)."""
         cid, body = self.client_id, self.body_id
-        movable = self._movable_indices
-        states = p.getJointStates(body, movable, physicsClientId=cid)
+        states = p.getJointStates(body, self._movable_indices, physicsClientId=cid)
         q = [s[0] for s in states]
         dq = [s[1] for s in states]
-        bias = p.calculateInverseDynamics(body, q, dq, [0.0] * len(q), physicsClientId=cid)
-        torques, budgets = [], []
+        bias = p.calculateInverseDynamics(
+            body, q, dq, self._zero_accelerations, physicsClientId=cid
+        )
         dt = self.time_step
-        for joint, slot in zip(self._motors, self._motor_slots, strict=True):
-            torque, budget = joint.drive_step(q[slot], dq[slot], -bias[slot], dt)
-            torques.append(torque)
-            budgets.append(budget)
-        indices = [movable[slot] for slot in self._motor_slots]
+        driven = [
+            joint.drive_step(q[slot], dq[slot], -bias[slot], dt)
+            for joint, slot in zip(self._motors, self._motor_slots, strict=True)
+        ]
+        indices = self._motor_indices
         p.setJointMotorControlArray(
             body,
             indices,
             p.VELOCITY_CONTROL,
             targetVelocities=[0.0] * len(indices),
-            forces=budgets,
+            forces=[budget for _, budget in driven],
             physicsClientId=cid,
         )
+        torques = [torque for torque, _ in driven]
         p.setJointMotorControlArray(
             body, indices, p.TORQUE_CONTROL, forces=torques, physicsClientId=cid
         )
@@ -315,8 +318,8 @@ class PyBulletWorld:
                     physicsClientId=self.client_id,
                 )
             self._motors.append(joint)
-            movable = self._movable_indices
-            self._motor_slots.append(movable.index(info.index))
+            self._motor_slots.append(self._movable_indices.index(info.index))
+            self._motor_indices.append(info.index)
         else:
             joint = PyBulletJoint(
                 self, info, direction, mounting_offset_ticks, physics, initial_angle, backlash

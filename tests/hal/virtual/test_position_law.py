@@ -6,7 +6,7 @@ import pytest
 
 from hal.motor_model import motor_model
 from hal.virtual.joint_model import DriveCommand
-from hal.virtual.position_law import LoopState, position_duty
+from hal.virtual.position_law import PositionLoop
 
 LAW = motor_model("MX-64").firmware
 STALL = 8.0  # N*m, the duty cap's scale
@@ -26,52 +26,53 @@ def _drive(
     return DriveCommand(enabled, goal, speed, torque, p, i, d)
 
 
-def _duty(
-    drive: DriveCommand,
-    angle: float = 0.0,
-    velocity: float = 0.0,
-    state: LoopState | None = None,
-    dt: float = 0.004,
-) -> tuple[float, LoopState]:
-    return position_duty(LAW, drive, STALL, NO_LOAD, state or LoopState(), angle, velocity, dt)
+def _loop() -> PositionLoop:
+    return PositionLoop(LAW, STALL, NO_LOAD)
+
+
+def _duty(drive: DriveCommand, angle: float = 0.0, velocity: float = 0.0) -> float:
+    return _loop().duty(drive, angle, velocity, 0.004)
 
 
 def test_duty_is_bams_p_law_clipped_at_the_firmwares_maximum() -> None:
-    assert _duty(_drive(0.1))[0] == pytest.approx(0.158 * 32 * 0.1)
-    assert _duty(_drive(-0.05, p=8))[0] == pytest.approx(-0.158 * 8 * 0.05)
-    assert _duty(_drive(1.0))[0] == pytest.approx(0.9625)  # full duty past 0.19 rad at P 32
-    assert _duty(_drive(-1.0))[0] == pytest.approx(-0.9625)
+    assert _duty(_drive(0.1)) == pytest.approx(0.158 * 32 * 0.1)
+    assert _duty(_drive(-0.05, p=8)) == pytest.approx(-0.158 * 8 * 0.05)
+    assert _duty(_drive(1.0)) == pytest.approx(0.9625)  # full duty past 0.19 rad at P 32
+    assert _duty(_drive(-1.0)) == pytest.approx(-0.9625)
 
 
 def test_torque_limit_caps_the_duty_as_a_fraction_of_its_maximum() -> None:
-    assert _duty(_drive(1.0, torque=STALL / 2))[0] == pytest.approx(0.9625 / 2)
+    assert _duty(_drive(1.0, torque=STALL / 2)) == pytest.approx(0.9625 / 2)
 
 
 @pytest.mark.parametrize(
     "drive", [_drive(1.0, enabled=False), _drive(1.0, torque=0.0), _drive(1.0, p=0)]
 )
 def test_a_loop_that_does_not_drive_gives_no_duty(drive: DriveCommand) -> None:
-    duty, state = _duty(drive, angle=0.3)
-    assert duty == 0.0 and state == LoopState(setpoint=0.3)
+    loop = _loop()
+    assert loop.duty(drive, 0.3, 0.0, 0.004) == 0.0
+    assert (loop.setpoint, loop.integral) == (0.3, 0.0)
 
 
 def test_a_speed_cap_below_no_load_moves_the_setpoint_at_that_speed() -> None:
     drive = _drive(1.0, speed=2.0)
-    state = LoopState()
+    loop = _loop()
     for _ in range(10):
-        _, state = _duty(drive, state=state, dt=0.01)
-    assert state.setpoint == pytest.approx(0.2)  # 2 rad/s for 0.1 s, from the shaft at 0
+        loop.duty(drive, 0.0, 0.0, 0.01)
+    assert loop.setpoint == pytest.approx(0.2)  # 2 rad/s for 0.1 s, from the shaft at 0
     for _ in range(100):
-        _, state = _duty(drive, state=state, dt=0.01)
-    assert state.setpoint == 1.0  # arrived, and stays
-    assert _duty(_drive(1.0, speed=NO_LOAD))[1].setpoint == 1.0  # no cap: the goal at once
+        loop.duty(drive, 0.0, 0.0, 0.01)
+    assert loop.setpoint == 1.0  # arrived, and stays
+    unshaped = _loop()
+    unshaped.duty(_drive(1.0, speed=NO_LOAD), 0.0, 0.0, 0.01)
+    assert unshaped.setpoint == 1.0  # no cap: the goal at once
 
 
 def test_integral_accumulates_and_derivative_brakes() -> None:
-    state = LoopState()
+    loop, drive = _loop(), _drive(0.01, p=8, i=10)
     for _ in range(100):
-        duty, state = _duty(_drive(0.01, p=8, i=10), state=state, dt=0.01)
-    assert state.integral == pytest.approx(0.01)  # 0.01 rad for 1 s
+        duty = loop.duty(drive, 0.0, 0.0, 0.01)
+    assert loop.integral == pytest.approx(0.01)  # 0.01 rad for 1 s
     assert duty == pytest.approx(0.158 * (8 * 0.01 + 10 * 1000 / 2048 * 8 * 0.01))
-    braked = _duty(_drive(0.0, d=100), velocity=1.0)[0]
+    braked = _duty(_drive(0.0, d=100), velocity=1.0)
     assert braked == pytest.approx(-0.158 * 100 * 4 / 1000 * 8 * 1.0)
