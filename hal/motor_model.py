@@ -22,8 +22,8 @@ from pathlib import Path
 from typing import Literal
 
 from firmware_config import MOTORS_DIR
-from hal.documents import load_document
 from hal.errors import ConfigError
+from hal.yaml_documents import load_document
 
 __all__ = [
     "Friction",
