@@ -19,7 +19,8 @@ are stored but not applied.
 
 Present values. Present Position (ticks, modulo one turn), Speed (speed units) and Load (encoded
 as the layout's role says), Moving and Realtime Tick (ms of simulated time, 15 bits) are read from
-the shaft whenever the memory is read.
+the shaft whenever the memory is read; so is Present PWM (2.0: 885 = 100 % duty) when the joint
+models the motor's duty.
 
 Conditions (bits 0x01 input voltage, 0x04 overheating, 0x20 overload: the bits of Protocol 1.0's
 error byte, of 2.0's Hardware Error Status and of the Shutdown register on both) are active while
@@ -90,6 +91,7 @@ DEFAULT_OVERLOAD_TIME_S = 1.0
 
 _STATIC_POSITION = 2048  # shaft position (ticks) of a servo without a joint model
 _DEFAULT_SUPPLY_V = 12.0  # the supply voltage at power-on
+_PWM_FULL_SCALE = 885  # Present PWM at 100 % duty (0.113 % units, Protocol 2.0)
 
 
 class Firmware:
@@ -161,6 +163,7 @@ class Firmware:
         if roles.current_limit is not None:
             drive_names.add(roles.current_limit)
         self._drive_registers = frozenset({*drive_names, *roles.gains})
+        self._present_pwm_at = self._slot("present_pwm") if "present_pwm" in table else None
         self._present_unsigned_words = all(
             size == 2 and not signed for _, size, signed in self._present_at[1:4]
         )
@@ -469,6 +472,8 @@ class Firmware:
             self._store(speed_at, speed)
             self._store(load_at, load)
         memory[moving_at] = 1 if state.moving else 0
+        if state.duty is not None and self._present_pwm_at is not None:
+            self._store(self._present_pwm_at, round(state.duty * _PWM_FULL_SCALE))
 
     def _temperature_register(self) -> int:
         """Present Temperature (degC, 0..255) of the modelled temperature."""

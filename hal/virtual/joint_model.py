@@ -48,13 +48,15 @@ class ShaftState(NamedTuple):
 
     ``angle`` in radians, ``velocity`` in rad/s (counter-clockwise positive), ``torque`` the
     motor's applied torque in N*m (signed like the velocity), ``moving`` whether the shaft is
-    still travelling toward the goal.
+    still travelling toward the goal, ``duty`` the PWM duty across the motor (signed fraction
+    of the supply voltage) where the joint models it, else None.
     """
 
     angle: float
     velocity: float
     torque: float
     moving: bool
+    duty: float | None = None
 
 
 class JointModel(Protocol):

@@ -433,7 +433,7 @@ class DCMotorJoint(PyBulletJoint):
         )
         stall = self._stall_torque
         torque = max(-stall, min(stall, self._torque))
-        return ShaftState(angle=angle, velocity=velocity, torque=torque, moving=moving)
+        return ShaftState(angle, velocity, torque, moving, self._duty)
 
     def take_up_play(self) -> None:
         raise NotImplementedError("the DC motor models no backlash")

@@ -181,3 +181,29 @@ def test_nicu_settles_at_home_on_the_dc_motor() -> None:
             )
             assert abs(error) < 40, (joint.name, error)  # 3.5 degrees
             assert bus.read(joint.servo_id, table, "moving") == 0, joint.name
+
+
+def test_present_pwm_reads_the_duty_of_the_position_law() -> None:
+    """OpenManipulator-X (Protocol 2.0): limp, Present PWM is 0; holding the arm against
+    gravity it is the firmware law's duty on the remaining error (885 = 100 %)."""
+    robot = load_robot("omx")
+    joint = robot.joint("joint2")
+    table = control_table(joint.model)
+    with build_virtual_hardware(robot, servo="dc") as hardware:
+        bus = Bus(
+            open_virtual_port(hardware.bus, robot.bus.baudrate),
+            robot.bus.baudrate,
+            protocol=robot.bus.protocol,
+        )
+        hardware.bus.wait(0.5)
+        assert bus.read(joint.servo_id, table, "present_pwm") == 0
+        goal = joint.sim_mounting_offset + radians_to_ticks(0.3, 4096)  # leaning forward
+        bus.write(joint.servo_id, table, "goal_position", goal)
+        bus.write(joint.servo_id, table, "torque_enable", 1)
+        hardware.bus.wait(2.0)
+        error = (goal - bus.read(joint.servo_id, table, "present_position")) * 2 * math.pi / 4096
+        pwm = bus.read(joint.servo_id, table, "present_pwm")
+    p_gain = table["position_p_gain"].initial or 0
+    duty = motor_model(joint.model).firmware.error_gain * p_gain * 8 / 128 * error
+    assert pwm != 0
+    assert pwm == pytest.approx(885 * duty, abs=6)  # a tick of error is 2.6 PWM units
