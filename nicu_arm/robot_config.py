@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from firmware_config import ROBOTS_DIR
+from firmware_config import BENCHES_DIR, ROBOTS_DIR
 from hal.control_table import ServoPhysics, control_table, known_models
 from hal.errors import ConfigError
 from hal.register_roles import roles_for
@@ -177,8 +177,14 @@ class RobotConfig:
 
 
 def known_robots() -> list[str]:
-    """Names of the robot configs shipped in ``firmware_config/robots``."""
+    """Names of the robot configs shipped in ``firmware_config/robots`` (the arms)."""
     return sorted(p.stem for p in ROBOTS_DIR.glob("*.yaml"))
+
+
+def known_benches() -> list[str]:
+    """Names of the test benches shipped in ``firmware_config/benches`` (robot configs for
+    measuring the simulated servo, not arms to learn)."""
+    return sorted(p.stem for p in BENCHES_DIR.glob("*.yaml"))
 
 
 def robot_config_path(name_or_path: str | Path) -> Path:
@@ -186,13 +192,15 @@ def robot_config_path(name_or_path: str | Path) -> Path:
     text = str(name_or_path)
     if text.endswith((".yaml", ".yml")) or Path(text).is_file():
         return Path(text)
-    candidate = ROBOTS_DIR / f"{text}.yaml"
-    if candidate.is_file():
-        return candidate
+    for directory in (ROBOTS_DIR, BENCHES_DIR):
+        candidate = directory / f"{text}.yaml"
+        if candidate.is_file():
+            return candidate
     raise ConfigError(
         text,
         "robot",
-        f"unknown robot; known robots: {', '.join(known_robots())}, or pass a path to a robot YAML",
+        f"unknown robot; known robots: {', '.join(known_robots())} (benches: "
+        f"{', '.join(known_benches())}), or pass a path to a robot YAML",
     )
 
 

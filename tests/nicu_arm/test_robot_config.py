@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from hal.errors import ConfigError
-from nicu_arm.robot_config import known_robots, load_robot, robot_config_path
+from nicu_arm.robot_config import known_benches, known_robots, load_robot, robot_config_path
 
 
 def test_nicu_right_arm() -> None:
@@ -36,8 +36,14 @@ def test_shipped_robots_load() -> None:
 
 
 def test_unknown_robot_lists_the_known_ones() -> None:
-    with pytest.raises(ConfigError, match=r"known robots: .*nicu"):
+    with pytest.raises(ConfigError, match=r"known robots: .*nicu.* \(benches: pendulum-mx64\)"):
         robot_config_path("nicu_typo")
+
+
+def test_a_bench_opens_like_a_robot_and_is_not_listed_among_them() -> None:
+    assert known_benches() == ["pendulum-mx64"]
+    assert not set(known_benches()) & set(known_robots())
+    assert load_robot("pendulum-mx64").joints[0].model == "MX-64"
 
 
 def broken_copy(tmp_path: Path, edit) -> Path:

@@ -12,7 +12,7 @@ import pybullet as p
 import pytest
 
 from nicu_arm.kinematics import Kinematics
-from nicu_arm.robot_config import RobotConfig, known_robots, load_robot
+from nicu_arm.robot_config import RobotConfig, known_benches, known_robots, load_robot
 
 CLEARANCE = 0.005  # m: the arm stays this far from the body over the learning ranges
 GRID_STEPS = 7  # samples per learn joint, range ends included
@@ -97,7 +97,7 @@ def test_arm_clears_the_body_over_the_learning_ranges(name: str) -> None:
         p.disconnect(client)
 
 
-@pytest.mark.parametrize("name", known_robots())
+@pytest.mark.parametrize("name", known_robots() + known_benches())
 def test_urdf_limits_contain_the_config_limits(name: str) -> None:
     """Each servo joint's config range lies inside the URDF range; effort and velocity are the
     stall torque (N m) and no-load speed (rad/s, to 0.1) of the servo or the joint's actuator."""
