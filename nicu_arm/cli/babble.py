@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import signal
 import sys
 from collections.abc import Iterator
@@ -30,7 +31,11 @@ from nicu_arm.cli.options import (
 from nicu_arm.cli.progress import ProgressReporter, add_progress_argument
 from nicu_arm.errors import PROJECT_ERRORS, RunStateError, UsageError
 from nicu_arm.learning import METHODS, BabblingRun, Progress, make_method
-from nicu_arm.learning.babbling_run import CHECKPOINT_FILE, DEFAULT_CHECKPOINT_INTERVAL_S
+from nicu_arm.learning.babbling_run import (
+    CHECKPOINT_FILE,
+    DEFAULT_CHECKPOINT_INTERVAL_S,
+    SKIPPED_PREFIX,
+)
 from nicu_arm.learning.figure_process import Plotter, plotter_available
 from nicu_arm.learning.learned_joints import LearnedJoints
 from nicu_arm.learning.run_setup import (
@@ -44,7 +49,7 @@ from nicu_arm.learning.update_worker import worker_available
 from nicu_arm.paths import runs_dir
 from nicu_arm.simulator import is_sim_port
 
-__all__ = ["format_faults", "register", "run"]
+__all__ = ["format_faults", "format_skipped", "plain_words", "register", "run"]
 
 DEFAULT_SAMPLES = 10000
 OUTPUT_FILES = [
@@ -66,7 +71,7 @@ class _InterruptedError(Exception):
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = subparsers.add_parser(
         "babble",
-        help="learn to reach by goal babbling (default: the simulated NICU arm, ~1 minute)",
+        help="learn to reach by goal babbling (default: 10,000 moves of the simulated NICU arm)",
         description=(
             "The arm explores by goal babbling and an online neural network learns goal "
             "position (metres, robot base frame) -> joint angles (radians), with no model of "
@@ -171,9 +176,34 @@ def _latest_run(robot: str) -> Path:
     return runs[-1]
 
 
+def plain_words(kind: str) -> str:
+    """A fault or error kind in words: ``MarkerNotSeenError`` → ``marker not seen``,
+    ``bus_gave_up`` → ``bus gave up``."""
+    kind = kind.removesuffix("Error")
+    return re.sub(r"(?<=[a-z0-9])(?=[A-Z])", " ", kind).replace("_", " ").lower()
+
+
+def format_skipped(counts: dict[str, int]) -> str:
+    """The samples not trained on, by cause: ``9 (marker not seen 9)``, or ``none``."""
+    skipped = {
+        plain_words(kind.removeprefix(SKIPPED_PREFIX)): n
+        for kind, n in counts.items()
+        if kind.startswith(SKIPPED_PREFIX) and n
+    }
+    if not skipped:
+        return "none"
+    causes = ", ".join(f"{cause} {n}" for cause, n in sorted(skipped.items()))
+    return f"{sum(skipped.values())} ({causes})"
+
+
 def format_faults(counts: dict[str, int]) -> str:
-    """``kind n, kind n`` for the faults that happened, or ``none``."""
-    seen = [f"{kind} {n}" for kind, n in sorted(counts.items()) if n]
+    """The faults ridden through (bus retries, power losses, cool-downs), ``kind n`` in words,
+    or ``none``; skipped samples are :func:`format_skipped`'s."""
+    seen = [
+        f"{plain_words(kind)} {n}"
+        for kind, n in sorted(counts.items())
+        if n and not kind.startswith(SKIPPED_PREFIX)
+    ]
     return ", ".join(seen) or "none"
 
 
@@ -373,8 +403,9 @@ def run(args: argparse.Namespace) -> int:
     summary = ", ".join(
         f"{name} {stats.mean:.1f} mm" for name, stats in sorted(babbling.last_evaluation.items())
     )
-    print(f"{babbling.samples} samples, {babbling.failures} failed measurements skipped")
-    print(f"faults: {format_faults(babbling.fault_counts())}")
+    faults = babbling.fault_counts()
+    print(f"{babbling.samples} samples; skipped: {format_skipped(faults)}")
+    print(f"faults: {format_faults(faults)}")
     if summary:
         print(f"mean error: {summary}")
     print(f"weights: {weights}")

@@ -42,7 +42,13 @@ from nicu_arm.learning.normalization import unit_from_joints
 from nicu_arm.learning.replay import ReplayBuffer
 from nicu_arm.learning.storage import read_npz, write_npz
 
-__all__ = ["CHECKPOINT_FILE", "DEFAULT_CHECKPOINT_INTERVAL_S", "BabblingRun", "Progress"]
+__all__ = [
+    "CHECKPOINT_FILE",
+    "DEFAULT_CHECKPOINT_INTERVAL_S",
+    "SKIPPED_PREFIX",
+    "BabblingRun",
+    "Progress",
+]
 
 log = logging.getLogger(__name__)
 
@@ -50,6 +56,8 @@ CHECKPOINT_FILE = "checkpoint.npz"
 SUMMARY_FILE = "checkpoint.json"
 DEFAULT_CHECKPOINT_INTERVAL_S = 60.0
 """Seconds of wall time after which a checkpoint is written, whatever the sample count."""
+SKIPPED_PREFIX = "skipped_"
+"""The prefix of :meth:`BabblingRun.fault_counts` kinds that count samples not trained on."""
 
 
 @dataclass(frozen=True)
@@ -125,7 +133,7 @@ class BabblingRun:
     def fault_counts(self) -> dict[str, int]:
         """Faults seen so far by kind, over the whole run (see the module docstring)."""
         counts = dict(self._fault_base)
-        current = {f"skipped_{kind}": n for kind, n in self.arm.skipped.items()}
+        current = {f"{SKIPPED_PREFIX}{kind}": n for kind, n in self.arm.skipped.items()}
         start = self._arm_faults_at_start
         for kind, n in _arm_fault_counts(self.arm.arm).items():
             current[kind] = current.get(kind, 0) + n - start.get(kind, 0)

@@ -28,7 +28,9 @@ def test_babble_with_the_camera_records_the_sensor_and_counts_unseen_samples(
     assert load_model(out / "weights.npz").meta["sensor"] == "camera"
     unseen = run["faults"].get("skipped_MarkerNotSeenError", 0)
     assert run["failures"] >= unseen
-    assert f"{run['samples']} samples, {run['failures']} failed" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert f"{run['samples']} samples; skipped: " in out and "Error" not in out
+    assert (f"marker not seen {unseen}" in out) == (unseen > 0)
 
 
 def test_reach_a_marker_the_camera_sees(
