@@ -58,7 +58,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="nicu-arm",
         description=(
-            "Teach a Dynamixel MX arm to reach points by goal babbling, on the real arm "
+            "Teach an arm of Dynamixel servos (MX series on Protocol 1.0; MX(2.0) and X series "
+            "on Protocol 2.0) to reach points by goal babbling, on the real arm "
             "(--backend serial) or on a PyBullet-backed virtual bus (--backend sim). "
             "Positions are metres in the robot's base frame, joint angles degrees. Every "
             f"command finds the servos through --port PORT: {PORT_FORMS}."

@@ -14,7 +14,7 @@ from dataclasses import replace
 from hal.errors import ConfigError
 from hal.ports import PortAddress, parse_port
 from nicu_arm.errors import UsageError
-from nicu_arm.robot_config import RobotConfig, known_robots, load_robot
+from nicu_arm.robot_config import RobotConfig, known_robots, load_robot, robot_config_path
 from nicu_arm.sensors import SENSORS, sensor_kind
 from nicu_arm.simulator import SIM_SCHEME, SimSpec
 
@@ -25,6 +25,7 @@ __all__ = [
     "add_sensor_argument",
     "add_world_arguments",
     "robot_and_port",
+    "robot_name_or_path",
     "seeing_sensors",
     "sees_markers",
     "sim_spec",
@@ -42,10 +43,24 @@ PORT_FORMS = (
 """How a port is written, for ``--help`` texts."""
 
 
+def robot_name_or_path(text: str) -> str:
+    """``--robot``'s value, checked: a shipped robot's name or a robot YAML's path (an unknown
+    name is a usage error that names the known robots)."""
+    try:
+        robot_config_path(text)
+    except ConfigError:
+        raise argparse.ArgumentTypeError(
+            f"unknown robot {text!r}; known robots: {', '.join(known_robots())}, or a path to "
+            "a robot YAML"
+        ) from None
+    return text
+
+
 def add_robot_argument(parser: argparse.ArgumentParser) -> None:
     """``--robot NAME|PATH.yaml`` (default: the robot of a ``sim:`` port, else nicu)."""
     parser.add_argument(
         "--robot",
+        type=robot_name_or_path,
         help=f"robot name ({', '.join(known_robots())}) or a robot YAML (default: the robot "
         f"of a sim: --port, else {DEFAULT_ROBOT})",
     )
@@ -110,9 +125,14 @@ def sim_spec(port: str, option: str) -> SimSpec:
     if address.scheme != SIM_SCHEME:
         raise UsageError(f"{option} needs the simulator (--backend sim), not --port {port}")
     try:
-        return SimSpec.from_address(address)
+        spec = SimSpec.from_address(address)
     except ConfigError as error:
         raise UsageError(f"--port {port}: {error.field}: {error.problem}") from None
+    try:
+        robot_name_or_path(spec.robot)
+    except argparse.ArgumentTypeError as error:
+        raise UsageError(f"--port {port}: {error}") from None
+    return spec
 
 
 def add_world_arguments(parser: argparse.ArgumentParser, *, faults: bool = True) -> None:
