@@ -116,7 +116,7 @@ def _summary(robot: RobotConfig, calibration: Calibration) -> str:
         low, high = j.range
         lines.append(
             f"{joint.name:<15} {j.servo_id:>3} {j.zero_tick:>5} {j.direction:>3} {j.min_tick:>5} "
-            f"{j.max_tick:>5}  [{math.degrees(low):.1f}, {math.degrees(high):.1f}]"
+            f"{j.max_tick:>5}  [{math.degrees(low):z.1f}, {math.degrees(high):z.1f}]"
         )
     return "\n".join(lines)
 

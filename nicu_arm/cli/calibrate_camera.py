@@ -231,7 +231,7 @@ def _placement(args: argparse.Namespace, robot: RobotConfig, session: Session, o
         f"fit {placement.scale:.4f})"
     )
     position = placement.pose[:3, 3]
-    print("camera at (" + ", ".join(f"{v:+.4f}" for v in position) + ") m, base frame")
+    print("camera at (" + ", ".join(f"{v:+z.4f}" for v in position) + ") m, base frame")
     if args.camera is None:
         urdf = urdf_camera_pose(robot)
         turn = placement.pose[:3, :3].T @ urdf[:3, :3]

@@ -24,6 +24,7 @@ __all__ = [
     "add_robot_argument",
     "add_sensor_argument",
     "add_world_arguments",
+    "backend_of",
     "robot_and_port",
     "robot_name_or_path",
     "seeing_sensors",
@@ -116,6 +117,11 @@ def robot_and_port(args: argparse.Namespace) -> tuple[RobotConfig, str]:
     if port is None:
         port = SimSpec(args.robot or DEFAULT_ROBOT).port_string()
     return robot, port
+
+
+def backend_of(port: str) -> str:
+    """The backend a resolved port string means: ``sim`` for a ``sim:`` port, else ``serial``."""
+    return "sim" if _address(port).scheme == SIM_SCHEME else "serial"
 
 
 def sim_spec(port: str, option: str) -> SimSpec:

@@ -152,7 +152,7 @@ def _model(args: argparse.Namespace, robot: RobotConfig) -> tuple[TrainedModel, 
 
 def _text(result: ReachResult, names: list[str], dry_run: bool) -> str:
     def point(p: np.ndarray) -> str:
-        return "(" + ", ".join(f"{v:+.4f}" for v in p) + ") m"
+        return "(" + ", ".join(f"{v:+z.4f}" for v in p) + ") m"
 
     lines = []
     if result.requested is not None:
@@ -169,7 +169,7 @@ def _text(result: ReachResult, names: list[str], dry_run: bool) -> str:
             f"{result.moves} move{'s' if result.moves != 1 else ''}"
         )
     degrees = ", ".join(
-        f"{n} {math.degrees(a):.2f}" for n, a in zip(names, result.joints, strict=True)
+        f"{n} {math.degrees(a):z.2f}" for n, a in zip(names, result.joints, strict=True)
     )
     lines.append(f"joints   {degrees} deg" + (" (planned, dry run)" if dry_run else ""))
     return "\n".join(lines)

@@ -111,7 +111,7 @@ def test_status_shows_every_servo(robot: str, capsys: pytest.CaptureFixture[str]
     assert [int(r[1]) for r in rows] == NICU_IDS
     assert [int(r[3]) for r in rows] == [2048, 2100, 1990, 2048, 2075, 2048]  # URDF zero
     assert rows[0][4] == "180.0"  # shaft degrees
-    assert all(r[7] == "12.0" and r[8] == "30" and r[9] == "off" and r[10] == "-" for r in rows)
+    assert all(r[8] == "12.0" and r[9] == "30" and r[10] == "off" and r[11] == "-" for r in rows)
 
 
 def test_status_reports_a_silent_servo_and_a_wrong_model(
