@@ -38,6 +38,7 @@ from tools.bench_sim import (
     bench_protocol_loop,
     load_nicu,
 )
+from tools.help_text import description
 
 LOOP_LINE = re.compile(r"\(a\) protocol loop:\s+(\d+) samples/s")
 
@@ -102,7 +103,7 @@ class Series:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(description=description(__doc__))
     parser.add_argument("--rounds", type=int, default=5, help="protocol loop + babble pairs")
     parser.add_argument("--samples", type=int, default=10_000, help="samples per babble")
     parser.add_argument(

@@ -23,6 +23,7 @@ from hal.control_table import control_table
 from hal.virtual.port import open_virtual_port
 from nicu_arm.robot_config import RobotConfig, load_robot
 from nicu_arm.simulator import build_kinematic_bus
+from tools.help_text import description
 
 TRANSACTIONS_PER_CYCLE = 2  # one SYNC_WRITE, one BULK_READ
 BITS_PER_BYTE = 10
@@ -145,7 +146,7 @@ def report(robot: RobotConfig, cycles: int, fast: bool = False) -> None:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=description(__doc__))
     parser.add_argument("--robots", nargs="+", default=["nicu", "nicu-mx2", "omx"])
     parser.add_argument("--cycles", type=int, default=2000)
     args = parser.parse_args()

@@ -57,6 +57,7 @@ from nicu_arm.learning.evaluation import errors_mm  # noqa: E402
 from nicu_arm.learning.goal_sets import dense_set, fixed_set, seen_set  # noqa: E402
 from nicu_arm.learning.kinematic_arms import make_arm  # noqa: E402
 from nicu_arm.learning.methods import METHODS, make_method  # noqa: E402
+from tools.help_text import description  # noqa: E402
 
 # The seed thesis' figures (Mahboob 2015), keyed by robot name (the part after ``urdf:``/``sim:``).
 THESIS: dict[str, list[str]] = {
@@ -291,7 +292,7 @@ def print_table(
 
 def main(argv: list[str] | None = None) -> int:
     """Run the benchmark and print the table."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=description(__doc__))
     parser.add_argument("--arm", default="chain")
     parser.add_argument(
         "--methods",

@@ -41,6 +41,7 @@ from nicu_arm.learning.model import TrainedModel
 from nicu_arm.learning.run_setup import evaluator_for, ground_truth
 from nicu_arm.reach import Reacher
 from nicu_arm.robot_config import RobotConfig, load_robot
+from tools.help_text import description
 
 
 class KinematicArm:
@@ -168,7 +169,7 @@ def pybullet_ik(
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=description(__doc__))
     parser.add_argument("--weights", type=Path)
     parser.add_argument("--train-samples", type=int, default=100_000)
     parser.add_argument("--goals", type=int, default=200, help="dense-set goals reached on sim")

@@ -31,6 +31,7 @@ import numpy as np
 
 from nicu_arm.learning.run_setup import ground_truth
 from nicu_arm.robot_config import known_robots, load_robot
+from tools.help_text import description
 
 CLI = [sys.executable, "-m", "nicu_arm"]
 
@@ -155,7 +156,7 @@ def _format_reach(robot: str, mode: str, result: dict[str, Any]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=description(__doc__))
     parser.add_argument(
         "--robots",
         nargs="+",

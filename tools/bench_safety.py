@@ -17,10 +17,11 @@ from nicu_arm.calibration import nominal_sim_calibration
 from nicu_arm.collision import CollisionChecker
 from nicu_arm.robot_config import load_robot
 from nicu_arm.safety import SafetyPolicy
+from tools.help_text import description
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=description(__doc__))
     parser.add_argument("--robot", default="nicu")
     parser.add_argument("--checks", type=int, default=2000)
     args = parser.parse_args()

@@ -35,6 +35,7 @@ from nicu_arm.learning.learned_joints import LearnedJoints
 from nicu_arm.robot_config import RobotConfig, load_robot
 from nicu_arm.simulator import SimSpec, create_virtual_hardware
 from nicu_arm.vision.sim_camera import camera_rig, sim_camera_sensor
+from tools.help_text import description
 
 TARGET_DETECTION = 0.95
 TARGET_MEAN_MM = 3.0
@@ -116,7 +117,7 @@ def bench_babble(robot: RobotConfig, samples: int, gap: str | None, seed: int) -
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=description(__doc__))
     parser.add_argument("--robot", default="nicu")
     parser.add_argument("--poses", type=int, default=500, help="poses for (a) (default 500)")
     parser.add_argument("--samples", type=int, default=1000, help="samples for (b) (default 1000)")

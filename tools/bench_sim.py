@@ -45,6 +45,7 @@ from hal.units import RPM_TO_RAD_S, TORQUE_FULL_SCALE, radians_to_ticks
 from hal.virtual.joint_model import DriveCommand
 from nicu_arm.robot_config import JointConfig, load_robot
 from nicu_arm.simulator import PyBulletJoint, PyBulletWorld
+from tools.help_text import description
 from urdf import URDF_DIR
 
 THESIS_SAMPLES_PER_S = 7.0
@@ -265,7 +266,7 @@ def bench_kinematic(specs: list[JointSpec], samples: int, step_deg: float) -> tu
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(description=description(__doc__))
     parser.add_argument("--samples", type=int, default=2000)
     parser.add_argument(
         "--step-deg", type=float, default=DEFAULT_STEP_DEG, help="max goal change per joint"

@@ -11,16 +11,27 @@ import argparse
 import numpy as np
 
 from nicu_arm.learning.run_setup import ground_truth
-from nicu_arm.robot_config import load_robot
+from nicu_arm.robot_config import known_robots, load_robot
+from tools.help_text import description
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--robot", default="nicu")
-    parser.add_argument("--count", type=int, default=100)
-    parser.add_argument("--seed", type=int, default=42)
+    parser = argparse.ArgumentParser(description=description(__doc__))
     parser.add_argument(
-        "--margin", type=float, default=0.1, help="fraction of each range left out at both ends"
+        "--robot",
+        default="nicu",
+        help=f"robot name ({', '.join(known_robots())}) or a robot YAML (default: nicu)",
+    )
+    parser.add_argument("--count", type=int, default=100, help="goals to print (default: 100)")
+    parser.add_argument(
+        "--seed", type=int, default=42, help="seed of the random joint angles (default: 42)"
+    )
+    parser.add_argument(
+        "--margin",
+        type=float,
+        default=0.1,
+        help="fraction of each learning range left out at both ends (default: 0.1; 0.5 gives "
+        "the hand at the middle of every range)",
     )
     args = parser.parse_args(argv)
     robot = load_robot(args.robot)

@@ -16,6 +16,7 @@ import pybullet as p
 
 from nicu_arm.robot_config import load_robot
 from nicu_arm.simulator import CameraView, PyBulletWorld, render_png
+from tools.help_text import description
 
 AXIS_LENGTH = 0.45  # m
 AXIS_THICKNESS = 0.006  # m
@@ -40,7 +41,7 @@ def add_axis(world: PyBulletWorld, axis: int) -> None:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=description(__doc__))
     parser.add_argument("--out", type=Path, default=Path("docs/base_frame.png"))
     args = parser.parse_args()
     robot = load_robot("nicu")

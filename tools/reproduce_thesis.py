@@ -50,6 +50,7 @@ from nicu_arm.sweep.space import check_points
 from nicu_arm.sweep.study import ProgressFn, Setup, SweepSummary, TrialRecord, open_study, run_sweep
 from nicu_arm.sweep.trial import Job
 from tools import thesis_figures
+from tools.help_text import description
 from tools.thesis_data import BEST_4_1_4_2, SUMMARY, TABLES
 from tools.thesis_runs import Curve, LineJob, run_lines, run_samples
 
@@ -417,15 +418,32 @@ def write_report(
 
 def main(argv: list[str] | None = None) -> int:
     """Run every experiment (the grid resumes from ``DIR/appendix_c``) and write the report."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, required=True)
+    parser = argparse.ArgumentParser(description=description(__doc__))
+    parser.add_argument(
+        "--out",
+        type=Path,
+        required=True,
+        metavar="DIR",
+        help="directory of the report (DIR/report.md, its pictures) and of the appendix C study "
+        "(DIR/appendix_c), which a second run with the same DIR continues",
+    )
     parser.add_argument("--quick", action="store_true", help="small budgets, ~10 min on 2 cores")
-    parser.add_argument("--workers", type=int, default=2, help="local worker processes")
+    parser.add_argument(
+        "--workers",
+        type=int,
+        default=2,
+        help="local worker processes that run the experiments, one run each (default: 2)",
+    )
     parser.add_argument(
         "--dask-scheduler", metavar="ADDRESS", help="run on a Dask scheduler, e.g. tls://host:8786"
     )
     add_tls_arguments(parser)
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--seed",
+        type=int,
+        default=0,
+        help="seed of every run: the networks' initial weights and the exploration (default: 0)",
+    )
     parser.add_argument(
         "--report-only",
         action="store_true",

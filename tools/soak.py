@@ -43,6 +43,7 @@ from nicu_arm.learning.learned_joints import LearnedJoints
 from nicu_arm.learning.run_setup import evaluator_for
 from nicu_arm.learning.update_worker import worker_available
 from nicu_arm.robot_config import RobotConfig, load_robot
+from tools.help_text import description
 
 
 class _CheckedArm(LearnedJoints):
@@ -169,7 +170,7 @@ def report(out: Path, tolerance: float, max_mismatch_mm: float) -> bool:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(description=description(__doc__))
     parser.add_argument("--robot", default="nicu")
     parser.add_argument("--samples", type=int, default=100_000)
     parser.add_argument("--seed", type=int, default=0)
