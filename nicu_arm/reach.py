@@ -24,7 +24,10 @@ from nicu_arm.errors import ModelMismatchError, UnreachableGoalError
 from nicu_arm.learning.model import TrainedModel
 from nicu_arm.robot_config import RobotConfig
 
-__all__ = ["ReachResult", "Reacher", "check_model"]
+__all__ = ["WORKSPACE_MARGIN_M", "ReachResult", "Reacher", "check_model"]
+
+WORKSPACE_MARGIN_M = 0.02
+"""How far (metres) a goal may lie from every explored hand position before it is refused."""
 
 
 @dataclass
@@ -126,7 +129,7 @@ class Reacher:
         arm: Arm,
         *,
         tolerance: float = 0.001,
-        workspace_margin: float = 0.02,
+        workspace_margin: float = WORKSPACE_MARGIN_M,
         gain: float = 1.0,
         max_moves: int = 6,
     ) -> None:
@@ -156,11 +159,13 @@ class Reacher:
             return goal, None
         if nearest:
             return explored[closest].copy(), goal
+        near = explored[closest]
         raise UnreachableGoalError(
-            f"goal ({goal[0]:.3f}, {goal[1]:.3f}, {goal[2]:.3f}) m is "
-            f"{distances[closest] * 1000:.0f} mm from anything the arm reached while learning "
-            f"(margin {self.workspace_margin * 1000:.0f} mm): outside the explored workspace. "
-            "Pass --nearest to go to the nearest explored point instead"
+            f"goal ({goal[0]:z.3f}, {goal[1]:z.3f}, {goal[2]:z.3f}) m is outside the explored "
+            f"workspace: the nearest point the arm reached while learning is "
+            f"({near[0]:z.3f}, {near[1]:z.3f}, {near[2]:z.3f}) m, {distances[closest] * 1000:.0f} "
+            f"mm away (margin {self.workspace_margin * 1000:.0f} mm). Pass --nearest to go "
+            "there instead"
         )
 
     def plan(self, goal: np.ndarray) -> np.ndarray:

@@ -29,12 +29,35 @@ from nicu_arm.cli.options import (
 from nicu_arm.errors import PROJECT_ERRORS, GoalFileError, RunStateError, UsageError
 from nicu_arm.learning.model import TrainedModel, load_model
 from nicu_arm.learning.run_setup import latest_weights
-from nicu_arm.reach import Reacher, ReachResult, check_model
+from nicu_arm.reach import WORKSPACE_MARGIN_M, Reacher, ReachResult, check_model
 from nicu_arm.robot_config import RobotConfig
 
-__all__ = ["read_goals", "register", "run"]
+__all__ = ["EXAMPLE_GOALS", "read_goals", "register", "run"]
 
 EXIT_OUTSIDE_TOLERANCE = 3
+
+EXAMPLE_GOALS: dict[str, tuple[float, float, float]] = {
+    "nicu": (0.27, -0.25, 0.04),
+    "omx": (0.27, 0.0, 0.3),
+}
+"""Points (metres, base frame) inside the middle of a robot's learning ranges, which a
+``nicu-arm babble --robot ROBOT`` with its defaults has explored: the examples of ``--help``."""
+
+
+def _examples() -> str:
+    commands = [
+        f"`nicu-arm reach {x:g} {y:g} {z:g}"
+        + ("" if robot == "nicu" else f" --robot {robot}")
+        + "`"
+        for robot, (x, y, z) in EXAMPLE_GOALS.items()
+    ]
+    return (
+        f"Points that work after `nicu-arm babble` with its defaults: {' and '.join(commands)}. "
+        "For any robot, `python -m tools.goals --robot ROBOT --count 5` prints points inside "
+        f"its learning ranges. A goal farther than {WORKSPACE_MARGIN_M * 1000:.0f} mm from every "
+        "point the arm reached while learning is refused, naming the nearest one (--nearest "
+        "goes there)."
+    )
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -50,6 +73,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
             "0: within tolerance; 3: moved but outside tolerance; 1: refused or failed; 2: a "
             "usage error. On the simulator the true hand's error is reported too."
         ),
+        epilog=_examples(),
     )
     parser.add_argument("x", type=float, nargs="?", help="metres, base frame")
     parser.add_argument("y", type=float, nargs="?", help="metres, base frame")
