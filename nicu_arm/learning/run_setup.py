@@ -39,6 +39,7 @@ __all__ = [
     "ground_truth",
     "latest_weights",
     "new_run_dir",
+    "plot_jobs",
     "write_outputs",
 ]
 
@@ -89,6 +90,27 @@ def latest_weights(robot: str) -> Path | None:
     return max(candidates, key=lambda p: p.stat().st_mtime) if candidates else None
 
 
+def plot_jobs(run: BabblingRun, directory: Path, robot: RobotConfig) -> list[PlotJob]:
+    """The plots of a run in ``directory`` (``curve.png``, ``workspace.png`` and, with a fixed
+    test set, ``fixed_errors.png``), each titled with the robot, the method and the samples."""
+    title = f"{robot.name}, {run.method.name}, {run.samples:,} samples"
+    jobs: list[PlotJob] = [
+        ("plot_learning_curve", (run.curve, directory / "curve.png"), {"title": title}),
+        (
+            "plot_workspace",
+            (run.reached.positions[: run.reached.size], directory / "workspace.png"),
+            {"title": title},
+        ),
+    ]
+    if run.evaluator is not None and "fixed" in run.evaluator.sets:
+        goals = run.evaluator.sets["fixed"]
+        errors = errors_mm(run.method.predict, run.evaluator.forward, goals)
+        jobs.append(
+            ("plot_fixed_errors", (goals, errors, directory / "fixed_errors.png"), {"title": title})
+        )
+    return jobs
+
+
 def write_outputs(
     run: BabblingRun,
     directory: Path,
@@ -101,19 +123,7 @@ def write_outputs(
     """Write the model, curve, plots and ``run.json`` (last: a run with it is complete) into
     ``directory``; returns the weights. The plots are drawn by ``plotter`` while the rest is
     written, or here without one."""
-    title = f"{robot.name}, {run.method.name}, {run.samples} samples"
-    jobs: list[PlotJob] = [
-        ("plot_learning_curve", (run.curve, directory / "curve.png"), {"title": title}),
-        (
-            "plot_workspace",
-            (run.reached.positions[: run.reached.size], directory / "workspace.png"),
-            {"title": title},
-        ),
-    ]
-    if run.evaluator is not None and "fixed" in run.evaluator.sets:
-        goals = run.evaluator.sets["fixed"]
-        errors = errors_mm(run.method.predict, run.evaluator.forward, goals)
-        jobs.append(("plot_fixed_errors", (goals, errors, directory / "fixed_errors.png"), {}))
+    jobs = plot_jobs(run, directory, robot)
     if plotter is not None:
         plotter.start(jobs)
     weights = run.save_model(

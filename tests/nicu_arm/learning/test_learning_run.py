@@ -120,9 +120,11 @@ def test_plots_and_csv_are_written(tmp_path: Path):
     fixed = run.evaluator.sets["fixed"]  # type: ignore[union-attr]
     errors = errors_mm(run.method.predict, arm.forward, fixed)
     outputs = [
-        figures.plot_learning_curve(run.curve, tmp_path / "curve.png"),
-        figures.plot_workspace(run.reached.positions[: run.reached.size], tmp_path / "ws.png"),
-        figures.plot_fixed_errors(fixed, errors, tmp_path / "fixed.png"),
+        figures.plot_learning_curve(run.curve, tmp_path / "curve.png", "test"),
+        figures.plot_workspace(
+            run.reached.positions[: run.reached.size], tmp_path / "ws.png", "test"
+        ),
+        figures.plot_fixed_errors(fixed, errors, tmp_path / "fixed.png", "test"),
     ]
     for path in outputs:
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -143,5 +145,5 @@ def test_each_plot_is_drawn_once(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
     monkeypatch.setattr(Figure, "draw", counted)
     positions = np.random.default_rng(0).normal(0.0, 0.1, (500, 3))
     figures.plot_workspace(positions, tmp_path / "ws.png", title="workspace")
-    figures.plot_fixed_errors(positions[:20], np.arange(20.0) * 5, tmp_path / "fixed.png")
-    assert draws == ["workspace", "fixed test set: per-point reach error"]
+    figures.plot_fixed_errors(positions[:20], np.arange(20.0) * 5, tmp_path / "fixed.png", "errors")
+    assert [title.split(":")[0].split("\n")[0] for title in draws] == ["workspace", "errors"]

@@ -27,7 +27,7 @@ def _jobs(directory: Path) -> list[PlotJob]:
     goals, errors = positions[:20], rng.uniform(0.0, 80.0, 20)
     return [
         ("plot_workspace", (positions, directory / "workspace.png"), {"title": "test"}),
-        ("plot_fixed_errors", (goals, errors, directory / "fixed_errors.png"), {}),
+        ("plot_fixed_errors", (goals, errors, directory / "fixed_errors.png"), {"title": "test"}),
     ]
 
 
@@ -50,7 +50,7 @@ def test_the_plotter_draws_what_drawing_here_draws(tmp_path: Path) -> None:
 def test_a_plot_that_fails_there_raises_here(tmp_path: Path, failing: int) -> None:
     """Whether the plotter draws it itself (the first job) or a copy of it does."""
     jobs = _jobs(tmp_path / "first")
-    jobs[failing] = ("plot_workspace", ("not positions", tmp_path / "w.png"), {})
+    jobs[failing] = ("plot_workspace", ("not positions", tmp_path / "w.png"), {"title": "test"})
     (tmp_path / "first").mkdir()
     with Plotter() as plotter:
         plotter.start(jobs)
