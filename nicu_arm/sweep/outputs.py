@@ -148,8 +148,9 @@ def _points(ax: Any, trials: list[FrozenTrial], a: str, b: str | None) -> Any:
     return image
 
 
-def plot_heatmap(study: optuna.Study, path: Path, objective: str) -> Path | None:
-    """Draw ``heatmap.png`` (see the module docstring); ``None`` if no trial is complete."""
+def plot_heatmap(study: optuna.Study, path: Path, objective: str, title: str) -> Path | None:
+    """Draw ``heatmap.png`` (see the module docstring) under ``title`` (robot, method, samples);
+    ``None`` if no trial is complete."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg  # ~0.3 s: only when drawing
     from matplotlib.figure import Figure
 
@@ -175,7 +176,8 @@ def plot_heatmap(study: optuna.Study, path: Path, objective: str) -> Path | None
         fig.colorbar(image, ax=ax, label=f"{objective} error (mm)")
     at = ", ".join(f"{n} {v}" for n, v in best.params.items())
     fig.suptitle(
-        f"{len(trials)} trials; best {float(best.value or 0.0):.1f} mm at {at}", fontsize=9
+        f"{title}: {len(trials)} trials; best {float(best.value or 0.0):.1f} mm at {at}",
+        fontsize=9,
     )
     atomic_write(path, lambda stream: fig.savefig(stream, format="png", dpi=100))
     return path

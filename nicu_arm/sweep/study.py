@@ -284,7 +284,8 @@ def run_sweep(
                 progress(finished, loop.total, record)
         fill()
     outputs.write_tables(study, setup, directory)
-    outputs.plot_heatmap(study, directory / outputs.HEATMAP_FILE, setup.objective)
+    title = f"{setup.robot}, {setup.method}, {setup.samples:,} samples a run"
+    outputs.plot_heatmap(study, directory / outputs.HEATMAP_FILE, setup.objective, title)
     complete = [t for t in study.trials if t.state == TrialState.COMPLETE]
     if complete:
         loop.summary.best = record_of(min(complete, key=lambda t: float(t.value or 0.0)))
