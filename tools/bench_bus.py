@@ -147,8 +147,15 @@ def report(robot: RobotConfig, cycles: int, fast: bool = False) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=description(__doc__))
-    parser.add_argument("--robots", nargs="+", default=["nicu", "nicu-mx2", "omx"])
-    parser.add_argument("--cycles", type=int, default=2000)
+    parser.add_argument(
+        "--robots",
+        nargs="+",
+        default=["nicu", "nicu-mx2", "omx"],
+        help="robots whose bus cycle is timed (default: nicu nicu-mx2 omx)",
+    )
+    parser.add_argument(
+        "--cycles", type=int, default=2000, help="timed cycles per robot and path (default: 2000)"
+    )
     args = parser.parse_args()
     for name in args.robots:
         robot = load_robot(name)

@@ -293,16 +293,33 @@ def print_table(
 def main(argv: list[str] | None = None) -> int:
     """Run the benchmark and print the table."""
     parser = argparse.ArgumentParser(description=description(__doc__))
-    parser.add_argument("--arm", default="chain")
+    parser.add_argument(
+        "--arm",
+        default="chain",
+        help="the arm learned: chain (a NICU-like kinematic chain), planar (Rolf's 5-DOF planar "
+        "arm), urdf:ROBOT (a robot's URDF kinematics), sim:ROBOT (the simulator through the "
+        "protocol) or module:factory (default: chain)",
+    )
     parser.add_argument(
         "--methods",
         nargs="+",
         default=["default", "thesis", "motor", "rolf"],
         choices=sorted(METHODS),
+        help="methods to run (default: all four)",
     )
-    parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
-    parser.add_argument("--samples", nargs="+", type=int, default=[10000, 100000])
-    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument(
+        "--seeds", nargs="+", type=int, default=[0, 1, 2], help="one run per seed (default: 0 1 2)"
+    )
+    parser.add_argument(
+        "--samples",
+        nargs="+",
+        type=int,
+        default=[10000, 100000],
+        help="sample budgets at which the errors are reported (default: 10000 100000)",
+    )
+    parser.add_argument(
+        "--jobs", type=int, default=2, help="runs in parallel processes (default: 2)"
+    )
     parser.add_argument(
         "--hyper",
         default="{}",

@@ -170,10 +170,18 @@ def pybullet_ik(
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=description(__doc__))
-    parser.add_argument("--weights", type=Path)
-    parser.add_argument("--train-samples", type=int, default=100_000)
+    parser.add_argument(
+        "--weights", type=Path, help="weights.npz to reach with (default: trained here)"
+    )
+    parser.add_argument(
+        "--train-samples",
+        type=int,
+        default=100_000,
+        help="samples of the default method on the NICU's kinematics, without --weights "
+        "(default: 100000)",
+    )
     parser.add_argument("--goals", type=int, default=200, help="dense-set goals reached on sim")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seed", type=int, default=0, help="seed of the training run (default: 0)")
     args = parser.parse_args()
     os.environ.setdefault("NICU_ARM_HOME", tempfile.mkdtemp(prefix="bench-reach-"))
     robot = load_robot("nicu")

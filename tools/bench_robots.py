@@ -163,11 +163,26 @@ def main(argv: list[str] | None = None) -> int:
         default=known_robots(),
         help="robot names (default: every shipped robot)",
     )
-    parser.add_argument("--samples", nargs="+", type=int, default=[10000])
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--goals", type=int, default=100)
-    parser.add_argument("--goal-seed", type=int, default=1)
-    parser.add_argument("--home", type=Path, default=Path("/tmp/nicu-arm-bench-robots"))
+    parser.add_argument(
+        "--samples",
+        nargs="+",
+        type=int,
+        default=[10000],
+        help="babble sample counts, one run each; reach uses the largest (default: 10000)",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="babble's --seed (default: 0)")
+    parser.add_argument(
+        "--goals", type=int, default=100, help="reach goals per robot (default: 100)"
+    )
+    parser.add_argument(
+        "--goal-seed", type=int, default=1, help="seed of the goals' joint angles (default: 1)"
+    )
+    parser.add_argument(
+        "--home",
+        type=Path,
+        default=Path("/tmp/nicu-arm-bench-robots"),
+        help="NICU_ARM_HOME of the runs: calibrations, runs, goal files (default: %(default)s)",
+    )
     args = parser.parse_args(argv)
     env = {**os.environ, "NICU_ARM_HOME": str(args.home)}
     args.home.mkdir(parents=True, exist_ok=True)

@@ -22,8 +22,10 @@ from tools.help_text import description
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=description(__doc__))
-    parser.add_argument("--robot", default="nicu")
-    parser.add_argument("--checks", type=int, default=2000)
+    parser.add_argument("--robot", default="nicu", help="robot name or YAML (default: nicu)")
+    parser.add_argument(
+        "--checks", type=int, default=2000, help="random targets checked (default: 2000)"
+    )
     args = parser.parse_args()
     robot = load_robot(args.robot)
     calibration = nominal_sim_calibration(robot)

@@ -118,7 +118,7 @@ def bench_babble(robot: RobotConfig, samples: int, gap: str | None, seed: int) -
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=description(__doc__))
-    parser.add_argument("--robot", default="nicu")
+    parser.add_argument("--robot", default="nicu", help="robot name or YAML (default: nicu)")
     parser.add_argument("--poses", type=int, default=500, help="poses for (a) (default 500)")
     parser.add_argument("--samples", type=int, default=1000, help="samples for (b) (default 1000)")
     parser.add_argument("--width", type=int, help="image width, pixels (default: robot config)")
@@ -127,7 +127,12 @@ def main() -> None:
         "--fov", type=float, help="vertical field of view, degrees (default: config)"
     )
     parser.add_argument("--reality-gap", metavar="SPEC", help="for (b): a perturbed simulated arm")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--seed",
+        type=int,
+        default=0,
+        help="seed of the poses of (a) and of the babble of (b) (default: 0)",
+    )
     args = parser.parse_args()
     robot = _robot(args)
     with tempfile.TemporaryDirectory() as home:  # the sim calibration, not the user's

@@ -267,7 +267,9 @@ def bench_kinematic(specs: list[JointSpec], samples: int, step_deg: float) -> tu
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=description(__doc__))
-    parser.add_argument("--samples", type=int, default=2000)
+    parser.add_argument(
+        "--samples", type=int, default=2000, help="babbling samples per path (default: 2000)"
+    )
     parser.add_argument(
         "--step-deg", type=float, default=DEFAULT_STEP_DEG, help="max goal change per joint"
     )

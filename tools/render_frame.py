@@ -42,7 +42,12 @@ def add_axis(world: PyBulletWorld, axis: int) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=description(__doc__))
-    parser.add_argument("--out", type=Path, default=Path("docs/base_frame.png"))
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=Path("docs/base_frame.png"),
+        help="PNG to write (default: docs/base_frame.png)",
+    )
     args = parser.parse_args()
     robot = load_robot("nicu")
     with PyBulletWorld(robot.urdf_path) as world:

@@ -171,20 +171,43 @@ def report(out: Path, tolerance: float, max_mismatch_mm: float) -> bool:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=description(__doc__))
-    parser.add_argument("--robot", default="nicu")
-    parser.add_argument("--samples", type=int, default=100_000)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--method", default="default")
+    parser.add_argument("--robot", default="nicu", help="robot name or YAML (default: nicu)")
+    parser.add_argument(
+        "--samples", type=int, default=100_000, help="samples of each run (default: 100000)"
+    )
+    parser.add_argument(
+        "--seed", type=int, default=0, help="seed of both runs' method (default: 0)"
+    )
+    parser.add_argument("--method", default="default", help="learning method (default: default)")
     parser.add_argument(
         "--faults",
         default="drop=0.01,corrupt=0.001,seed=1",
         help="fault spec of the faulty run (default: %(default)s)",
     )
-    parser.add_argument("--run", choices=["clean", "faulty", "both"], default="both")
+    parser.add_argument(
+        "--run",
+        choices=["clean", "faulty", "both"],
+        default="both",
+        help="which run to make in this process (default: both)",
+    )
     parser.add_argument("--report", action="store_true", help="only compare what --out holds")
-    parser.add_argument("--out", type=Path, default=Path("soak"))
-    parser.add_argument("--tolerance", type=float, default=0.10)
-    parser.add_argument("--max-mismatch-mm", type=float, default=5.0)
+    parser.add_argument(
+        "--out", type=Path, default=Path("soak"), help="directory of the runs (default: soak)"
+    )
+    parser.add_argument(
+        "--tolerance",
+        type=float,
+        default=0.10,
+        help="largest relative difference of the final dense-set errors that passes "
+        "(default: 0.10)",
+    )
+    parser.add_argument(
+        "--max-mismatch-mm",
+        type=float,
+        default=5.0,
+        help="largest distance, mm, between a trained hand position and forward kinematics of "
+        "its measured joints (default: 5)",
+    )
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     if not args.report:

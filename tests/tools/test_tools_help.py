@@ -1,5 +1,4 @@
-"""Every tool's ``--help`` says what it does in whole sentences, and the tools a user runs first
-explain every option."""
+"""Every tool's ``--help`` says what it does in whole sentences and explains every option."""
 
 from __future__ import annotations
 
@@ -53,7 +52,7 @@ def test_the_description_is_the_docstring_s_whole_first_paragraph(
     assert parser.description.endswith((".", ":")), parser.description
 
 
-@pytest.mark.parametrize("name", ["goals", "reproduce_thesis"])
+@pytest.mark.parametrize("name", TOOLS)
 def test_every_option_says_what_it_is(name: str, monkeypatch: pytest.MonkeyPatch) -> None:
     parser = _parser(_tool(name, monkeypatch), monkeypatch)
     silent = [a.dest for a in parser._actions if not a.help]
