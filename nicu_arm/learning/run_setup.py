@@ -8,9 +8,9 @@ the hand, in millimetres.
 A run directory holds ``checkpoint.npz`` (resumable state), ``weights.npz`` (the model),
 ``curve.csv`` and ``curve.png`` (error vs samples for the fixed, seen and dense sets),
 ``workspace.png`` (reached positions, three projections), ``fixed_errors.png`` (per-point errors on
-the fixed set, green ≤ 4 cm, red above) and ``run.json`` (what was asked for, and the faults seen
-by kind). Every file is written atomically (:mod:`nicu_arm.atomic`): a crash leaves the old file
-or the new one.
+the fixed set, on a continuous millimetre colour scale) and ``run.json`` (what was asked for, and
+the faults seen by kind). Every plot is titled with the robot, the method and the samples. Every
+file is written atomically (:mod:`nicu_arm.atomic`): a crash leaves the old file or the new one.
 """
 
 from __future__ import annotations
