@@ -42,7 +42,7 @@ nav:
   - Protocol 2.0: protocol-2.md
   - The camera: camera.md
   - Sweeps and clusters: sweeps.md
-  # merged from another branch: sweeps-on-a-shared-cluster.md goes here
+  - Sweeps on a shared cluster: sweeps-on-a-shared-cluster.md
   - Safety: safety.md
   - When things go wrong: troubleshooting.md
   - Measurements: measurements.md

@@ -27,6 +27,7 @@ import optuna
 from nicu_arm.sweep.engines import batch_cluster
 from nicu_arm.sweep.space import parse_grid
 from nicu_arm.sweep.study import Setup, run_sweep
+from tools.help_text import description
 
 GRID = "hidden=0,5,10,20;perturbation=0.1,0.233"
 
@@ -59,11 +60,20 @@ def one_run(tls: bool, args: argparse.Namespace, directory: Path) -> tuple[float
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=3)
+    parser = argparse.ArgumentParser(description=description(__doc__))
+    parser.add_argument(
+        "--repeats",
+        type=int,
+        default=3,
+        help="TLS and tcp sweeps, one of each a repeat (default: 3)",
+    )
     parser.add_argument("--workers", type=int, default=2, help="batch jobs, 1 core each")
-    parser.add_argument("--samples", type=int, default=3000)
-    parser.add_argument("--grid", default=GRID)
+    parser.add_argument(
+        "--samples", type=int, default=3000, help="samples of each trial's run (default: 3000)"
+    )
+    parser.add_argument(
+        "--grid", default=GRID, help="the thesis method's grid swept (default: %(default)s)"
+    )
     args = parser.parse_args(argv)
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     walls: dict[bool, list[float]] = {True: [], False: []}
