@@ -38,7 +38,8 @@ nav:
       - sweep: commands/sweep.md
   - Robots: robots.md
   - The simulator: simulator.md
-  # merged from other branches: simulator-servo-model.md and virtual-bus-pace.md go here
+  - The simulated servo: simulator-servo-model.md
+  # merged from another branch: virtual-bus-pace.md goes here
   - Protocol 2.0: protocol-2.md
   - The camera: camera.md
   - Sweeps and clusters: sweeps.md
