@@ -86,11 +86,13 @@ def _calibration(
 ) -> tuple[Calibration | None, str]:
     """The calibration in ``file`` or the backend's default file, or ``None`` and a note saying
     why and how to make one."""
-    path = file if file is not None else calibration_path(robot.name, backend_of(port))
+    backend = backend_of(port)
+    path = file if file is not None else calibration_path(robot.name, backend)
     if file is None and not path.is_file():
+        where = "" if backend == "sim" else f" --port {port}"  # the simulator calibrates itself
         return None, (
             f"joint° needs a calibration, none at {path}: make one with "
-            f"`nicu-arm calibrate --robot {robot.name} --port {port}`"
+            f"`nicu-arm calibrate --robot {robot.name}{where}`"
         )
     calibration = load_calibration(path)
     try:
