@@ -31,6 +31,7 @@ import numpy as np
 
 from nicu_arm.learning.run_setup import ground_truth
 from nicu_arm.robot_config import known_robots, load_robot
+from tools.help_text import description
 
 CLI = [sys.executable, "-m", "nicu_arm"]
 
@@ -155,18 +156,33 @@ def _format_reach(robot: str, mode: str, result: dict[str, Any]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=description(__doc__))
     parser.add_argument(
         "--robots",
         nargs="+",
         default=known_robots(),
         help="robot names (default: every shipped robot)",
     )
-    parser.add_argument("--samples", nargs="+", type=int, default=[10000])
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--goals", type=int, default=100)
-    parser.add_argument("--goal-seed", type=int, default=1)
-    parser.add_argument("--home", type=Path, default=Path("/tmp/nicu-arm-bench-robots"))
+    parser.add_argument(
+        "--samples",
+        nargs="+",
+        type=int,
+        default=[10000],
+        help="babble sample counts, one run each; reach uses the largest (default: 10000)",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="babble's --seed (default: 0)")
+    parser.add_argument(
+        "--goals", type=int, default=100, help="reach goals per robot (default: 100)"
+    )
+    parser.add_argument(
+        "--goal-seed", type=int, default=1, help="seed of the goals' joint angles (default: 1)"
+    )
+    parser.add_argument(
+        "--home",
+        type=Path,
+        default=Path("/tmp/nicu-arm-bench-robots"),
+        help="NICU_ARM_HOME of the runs: calibrations, runs, goal files (default: %(default)s)",
+    )
     args = parser.parse_args(argv)
     env = {**os.environ, "NICU_ARM_HOME": str(args.home)}
     args.home.mkdir(parents=True, exist_ok=True)
