@@ -10,10 +10,14 @@ from wires import BAUD, WIRES, Status, Wire
 
 from hal.virtual import VirtualBus, VirtualServo
 
-WHOLE_STREAM_REPLIES_PARSE = {1.0: True, 2.0: False}
-"""Whether the replies to back-to-back random packets parse as status packets: not on 2.0, where
-a status packet can be longer than the shortest instruction, so replies collide on the wire as
-on a real bus (one chunk at a time they don't)."""
+CHUNK_REPLIES_NEVER_COLLIDE = {1.0: False, 2.0: True}
+"""Whether the replies to one chunk of random bytes always parse as status packets. Replies
+collide on the wire as on a real bus wherever a packet ends before an earlier one's reply has.
+On 2.0 a status packet can be longer than the shortest instruction, so back-to-back packets
+(the whole stream) collide, one chunk's do not. On 1.0 a packet with a bad checksum can hold
+another header, which the servo finds again a few bytes later, so even one chunk's two replies
+collide (``ff ff 01 02 ff ff 01 02 00 00``, found by this test): there every reply that arrives
+whole (its checksum right) must be well formed, and nothing may raise."""
 
 fuzz = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -57,12 +61,26 @@ def test_random_byte_streams_never_raise_and_every_reply_is_well_formed(
     chunks = data.draw(chunks_of(wire))
     bus = make_bus(wire)
     for chunk in chunks:
-        assert_well_formed(wire, wire.replies(bus, chunk))
-    whole = make_bus(wire)  # the whole stream at once: nothing raises
-    if WHOLE_STREAM_REPLIES_PARSE[protocol]:
-        assert_well_formed(wire, wire.replies(whole, b"".join(chunks)))
-    else:
-        wire.answer(whole, b"".join(chunks))  # replies that collided may parse as anything
+        if CHUNK_REPLIES_NEVER_COLLIDE[protocol]:
+            assert_well_formed(wire, wire.replies(bus, chunk))
+        else:
+            assert_well_formed(wire, whole_replies(wire, wire.answer(bus, chunk)))
+    whole = make_bus(wire)  # the whole stream at once: replies may collide
+    assert_well_formed(wire, whole_replies(wire, wire.answer(whole, b"".join(chunks))))
+
+
+def whole_replies(wire: Wire, sent: bytes) -> list[Status]:
+    """The status packets in ``sent`` that arrived whole (checksum or CRC right)."""
+    parsed = wire.codes.InstructionParser().feed(sent)
+    return [wire.status(p) for p in parsed if p.checksum_ok]
+
+
+def test_colliding_replies_are_told_apart_from_whole_ones() -> None:
+    """The 1.0 stream this test found: two replies collide, neither arrives whole."""
+    wire = WIRES[1.0]
+    sent = wire.answer(make_bus(wire), bytes.fromhex("ffff0102ffff01020000"))
+    assert sent == bytes.fromhex("ffff010210ffec") + bytes.fromhex("ff010210ec")
+    assert whole_replies(wire, sent) == []
 
 
 @over_protocols
