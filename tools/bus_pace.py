@@ -1,0 +1,183 @@
+"""Benchmark: does ``nicu-arm virtual-bus`` keep the wire's pace after pauses and floods?
+
+Starts ``nicu-arm virtual-bus --robot ROBOT [--realtime]`` in a subprocess and talks to its pty
+through the real dynamixel_sdk, as a user's program would:
+
+- ``pause``: for each of ``--pauses`` seconds, ``--trials`` times: stay silent that long, then
+  PING the first servo and READ ``--read-bytes`` bytes from it; prints the median and largest
+  latency (ms) of each, and how many failed (timed out, or an SDK exception).
+- ``flood``: write ``--requests`` READ(``--read-bytes``) requests (or SYNC_READ / BULK_READ of
+  every servo, ``--kind``) back to back without reading; prints how long the writes took to be
+  accepted, the longest single write, and then the latency of a new client's first PING.
+
+Run from the repository root:
+
+    python -m tools.bus_pace pause --robot nicu --pauses 0 1 5 60 --trials 3
+    python -m tools.bus_pace flood --robot omx --kind sync_read --realtime
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+from dynamixel_sdk import COMM_SUCCESS, GroupBulkRead, GroupSyncRead, PacketHandler, PortHandler
+
+from hal.ports import open_port
+from nicu_arm.robot_config import RobotConfig, load_robot
+
+
+@contextmanager
+def served(robot: str, realtime: bool) -> Iterator[str]:
+    """The pty path of a ``nicu-arm virtual-bus`` subprocess serving ``robot``."""
+    command = [sys.executable, "-m", "nicu_arm", "virtual-bus", "--robot", robot]
+    if realtime:
+        command.append("--realtime")
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, text=True)
+    try:
+        assert process.stdout is not None
+        yield process.stdout.readline().strip()
+    finally:
+        process.terminate()
+        process.wait(timeout=30)
+
+
+def timed_ping(handler: PacketHandler, port: PortHandler, servo_id: int) -> tuple[str, float]:
+    """PING ``servo_id``: (result text, latency in ms); an SDK exception is a result too."""
+    start = time.perf_counter()
+    try:
+        _, result, _ = handler.ping(port, servo_id)
+        text = handler.getTxRxResult(result) if result != COMM_SUCCESS else "ok"
+    except Exception as error:  # the SDK raises on a stale reply in its buffer
+        text = f"{type(error).__name__}: {error}"
+    return text, (time.perf_counter() - start) * 1000.0
+
+
+def _timed_read(handler: PacketHandler, port: PortHandler, servo_id: int, size: int) -> float:
+    """READ ``size`` bytes from address 0 of ``servo_id``: latency in ms (inf if it failed)."""
+    start = time.perf_counter()
+    try:
+        result = handler.readTxRx(port, servo_id, 0, size)[1]
+    except Exception:  # the SDK raises on a stale reply in its buffer
+        return math.inf
+    return (time.perf_counter() - start) * 1000.0 if result == COMM_SUCCESS else math.inf
+
+
+def _summary(latencies: list[float]) -> str:
+    failed = sum(1 for ms in latencies if math.isinf(ms))
+    answered = sorted(ms for ms in latencies if not math.isinf(ms))
+    if not answered:
+        return f"all {failed} failed"
+    text = f"median {statistics.median(answered):6.2f} ms, max {answered[-1]:6.2f} ms"
+    return text + (f", {failed} of {len(latencies)} failed" if failed else "")
+
+
+def pause(args: argparse.Namespace, robot: RobotConfig) -> None:
+    handler = PacketHandler(robot.bus.protocol)
+    servo_id = robot.joints[0].servo_id
+    with served(args.robot, args.realtime) as path:
+        port = open_port(path, robot.bus.baudrate)
+        try:
+            for seconds in args.pauses:
+                pings: list[float] = []
+                reads: list[float] = []
+                for _ in range(args.trials):
+                    time.sleep(seconds)
+                    text, ms = timed_ping(handler, port, servo_id)
+                    pings.append(ms if text == "ok" else math.inf)
+                    reads.append(_timed_read(handler, port, servo_id, args.read_bytes))
+                print(
+                    f"{args.robot} {'realtime' if args.realtime else 'lockstep'} "
+                    f"pause {seconds:5.1f} s x {args.trials}: first PING {_summary(pings)}; "
+                    f"then READ({args.read_bytes}) {_summary(reads)}",
+                    flush=True,
+                )
+        finally:
+            port.closePort()
+
+
+def _flood_packet(
+    kind: str, handler: PacketHandler, port: PortHandler, robot: RobotConfig, size: int
+) -> bytes:
+    """The bytes of one request of ``kind``, as the SDK would send them."""
+    sent: list[bytes] = []
+    original = port.writePort
+    port.writePort = lambda packet: sent.append(bytes(packet)) or len(packet)
+    try:
+        ids = [joint.servo_id for joint in robot.joints]
+        if kind == "read":
+            handler.readTx(port, ids[0], 0, size)
+        elif kind == "sync_read":
+            group = GroupSyncRead(port, handler, 0, 4)
+            for servo_id in ids:
+                group.addParam(servo_id)
+            group.txPacket()
+        else:
+            bulk = GroupBulkRead(port, handler)
+            for servo_id in ids:
+                bulk.addParam(servo_id, 0, 4)
+            if handler.getProtocolVersion() == 2.0:
+                bulk.txPacket()
+            else:  # GroupBulkRead.txPacket of dynamixel-sdk 4.1.0 fails on 1.0
+                bulk.makeParam()
+                handler.bulkReadTx(port, bulk.param, len(bulk.param))
+    finally:
+        port.writePort = original
+    return sent[0]
+
+
+def flood(args: argparse.Namespace, robot: RobotConfig) -> None:
+    handler = PacketHandler(robot.bus.protocol)
+    with served(args.robot, args.realtime) as path:
+        port = open_port(path, robot.bus.baudrate)
+        packet = _flood_packet(args.kind, handler, port, robot, args.read_bytes)
+        longest = 0.0
+        start = time.perf_counter()
+        for _ in range(args.requests):
+            begin = time.perf_counter()
+            port.writePort(packet)
+            longest = max(longest, time.perf_counter() - begin)
+        accepted = time.perf_counter() - start
+        port.closePort()
+        wire = args.requests * len(packet) * 10 / robot.bus.baudrate
+        print(
+            f"{args.robot} {'realtime' if args.realtime else 'lockstep'} {args.kind}: "
+            f"{args.requests} requests of {len(packet)} bytes accepted in {accepted:.3f} s "
+            f"(wire {wire:.3f} s), longest write {longest * 1000:.1f} ms",
+            flush=True,
+        )
+        fresh = open_port(path, robot.bus.baudrate)
+        try:
+            for attempt in range(5):
+                text, ms = timed_ping(handler, fresh, robot.joints[0].servo_id)
+                print(f"  new client's PING {attempt + 1}: {text} {ms:.2f} ms", flush=True)
+        finally:
+            fresh.closePort()
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("test", choices=["pause", "flood"])
+    parser.add_argument("--robot", default="nicu")
+    parser.add_argument("--realtime", action="store_true")
+    parser.add_argument("--pauses", type=float, nargs="+", default=[0.0, 1.0, 5.0])
+    parser.add_argument("--trials", type=int, default=3, help="pauses of each length")
+    parser.add_argument("--read-bytes", type=int, default=50)
+    parser.add_argument("--requests", type=int, default=6000)
+    parser.add_argument("--kind", choices=["read", "sync_read", "bulk_read"], default="read")
+    args = parser.parse_args(argv)
+    robot = load_robot(args.robot)
+    if args.kind == "sync_read" and robot.bus.protocol == 1.0:
+        parser.error("SYNC_READ is a Protocol 2.0 instruction; use --kind read or bulk_read")
+    (pause if args.test == "pause" else flood)(args, robot)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
