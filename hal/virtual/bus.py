@@ -17,6 +17,12 @@ Timing model (all in simulated seconds, :attr:`VirtualBus.now`):
   answer. A 2.0 broadcast PING is answered by every servo, in ID order, each its Return Delay
   after the previous reply.
 - Servos see only bytes sent at their own baud rate (within 3 %); other bytes are lost to them.
+- A servo executes one instruction at a time, as the half-duplex firmware does: from an
+  instruction it answers until the last byte of its status packet (its Return Delay, then its
+  reply on the wire) it does not hear the bus, and a packet that ends meanwhile is lost to it. A
+  client that waits for each reply never notices; one that floods the bus without reading gets
+  one answer per request-and-reply time, as on a real line, and the bus never builds a backlog.
+  The reply's time on the wire is the servo's own (before any fault filter delays it).
 - The :class:`~hal.virtual.joint_model.World` and the servos' firmware follow the clock lazily:
   bytes on the wire and the port waiting for them only move :attr:`VirtualBus.now`; the World,
   then every servo's firmware (:meth:`~hal.virtual.servo.VirtualServo.advance`: overload, heat),
@@ -163,6 +169,7 @@ class VirtualBus:
         self._fed = 0  # bytes fed to the parser so far
         self._incoming: deque[_InFlight] = deque()  # in arrival order, see _queue
         self._timers: list[tuple[float, int, Callable[[], None]]] = []  # heap: (due s, n, action)
+        self._deaf_until: dict[int, float] = {}  # id(servo) -> end of its reply (simulated s)
         self._timer_count = itertools.count()
         # broadcast reads' parameters -> who answers, in what order
         self._orders: dict[tuple[int, bytes], ReplyOrder | None] = {}
@@ -213,7 +220,6 @@ class VirtualBus:
         self._fed += len(data)
         for parsed in self._parser.feed(bytes(data)):
             self._advance_to(start + max(parsed.end - base, 0) * seconds)
-            self._sync()
             self._deliver(parsed, baudrate)
         self._advance_to(start + len(data) * seconds)
 
@@ -317,18 +323,25 @@ class VirtualBus:
         target = parsed.packet.servo_id
         replies: dict[int, tuple[VirtualServo, int, bytes]] = {}
         now = self._now
-        for servo in self.servos:
-            servo_id = servo.servo_id
-            if target != servo_id and target != BROADCAST_ID:
-                continue
-            servo_baud = servo.baudrate
-            if not baud_matches(servo_baud, baudrate):
-                continue
+        deaf_until = self._deaf_until
+        listeners = [
+            servo
+            for servo in self.servos
+            if (target == servo.servo_id or target == BROADCAST_ID)
+            and baud_matches(servo.baudrate, baudrate)
+            and deaf_until.get(id(servo), 0.0) <= now + _EPSILON  # not still answering
+        ]
+        if not listeners:
+            return
+        self._sync()  # the packet acts on the World as it is now
+        for servo in listeners:
+            servo_id, servo_baud = servo.servo_id, servo.baudrate
             reply = servo.handle(parsed, now)
             if reply is not None:
                 replies.setdefault(servo_id, (servo, servo_baud, reply))
                 if target != BROADCAST_ID:
-                    self._schedule(servo_id, reply, now + servo.return_delay, servo_baud)
+                    end = self._schedule(servo_id, reply, now + servo.return_delay, servo_baud)
+                    deaf_until[id(servo)] = end
         if parsed.checksum_ok and target == BROADCAST_ID and replies:
             self._schedule_broadcast_replies(parsed.packet, replies)
 
@@ -357,6 +370,7 @@ class VirtualBus:
                 continue
             servo, servo_baud, reply = replies[servo_id]
             moment = self._schedule(servo_id, reply, moment + servo.return_delay, servo_baud)
+            self._deaf_until[id(servo)] = moment
 
     def _schedule_fast_reply(
         self, ids: list[int], data_length: int, replies: dict[int, tuple[VirtualServo, int, bytes]]
@@ -373,7 +387,9 @@ class VirtualBus:
             return
         first, baudrate, _ = replies[ids[0]]
         packet = protocol2.encode_fast_status(segments, data_length, len(ids))
-        self._schedule(BROADCAST_ID, packet, self._now + first.return_delay, baudrate)
+        end = self._schedule(BROADCAST_ID, packet, self._now + first.return_delay, baudrate)
+        for servo_id, _, _ in segments:
+            self._deaf_until[id(replies[servo_id][0])] = end
 
     def _schedule(self, servo_id: int, data: bytes, start: float, baudrate: int) -> float:
         """Queue a reply; returns when its last byte would arrive (before any filter)."""
@@ -398,9 +414,12 @@ class VirtualBus:
             incoming.append(new)
             return
         first, last = new.first, new.last
-        before = [r for r in incoming if r.last <= first]
-        after = [r for r in incoming if r.first > last]
-        overlapping = [r for r in incoming if r.last > first and r.first <= last]
+        later: list[_InFlight] = []  # queued replies are in order: only the tail can overlap
+        while incoming and incoming[-1].last > first:
+            later.append(incoming.pop())
+        later.reverse()
+        after = [r for r in later if r.first > last]
+        overlapping = [r for r in later if r.first <= last]
         if overlapping:
             # stable sort: at equal arrival, bytes scheduled earlier (queued replies) first
             merged = sorted(
@@ -409,4 +428,5 @@ class VirtualBus:
             middle = [_InFlight(arrival, 0.0, byte) for arrival, byte in merged]
         else:
             middle = [new]
-        self._incoming = deque([*before, *middle, *after])
+        incoming.extend(middle)
+        incoming.extend(after)

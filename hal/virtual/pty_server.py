@@ -17,18 +17,27 @@ Like a wire:
 Clock modes:
 
 - lockstep (default): simulated time advances with the traffic and with the client's pauses.
-  When a request arrives after the client was silent, the clock first advances by that silence
-  (a client's sleep between polls is an explicit wait, as ``VirtualBus.wait`` is in-process);
-  then the request runs, the clock jumps to each reply byte's arrival and the reply is written
-  out at once, so the client never waits for simulated delays. While a request is in flight the
-  World moves only by wire and delay times. "At once" covers reply bytes that follow each other
-  (and the request) with silences of at most :data:`LOCKSTEP_GAP_S` of simulated time; a reply
-  that starts after a longer silence (a ``late=`` fault, delayed past the client's packet timeout)
-  is held back and written when the client has waited that long in wall time, or earlier if the
-  client sends again first (the clock then advances by the client's silence, as always). So a
-  late reply is late over the pty too.
+  The client's silence becomes simulated time while it lasts: every :data:`CATCH_UP_TICK_S` of
+  wall time without traffic the server advances the bus (World and servo firmware) by the
+  silence so far, at most :data:`CATCH_UP_CHUNK_S` at a time, checking the pty in between. So an
+  arm left moving settles and a hot servo cools in the background, and when the client's next
+  request arrives at most one tick of silence is left to simulate: a pause of any length never
+  makes the next transaction late. A request that finds more silence owed (a World slower than
+  real time) is served after one chunk of it; the rest is simulated after the reply is out, and
+  the simulated clock lags the wall clock meanwhile. The request then runs, the clock jumps to
+  each reply byte's arrival and the reply is written out at once, so the client never waits for
+  simulated delays; the wall time the server spends on that is not counted as silence. "At
+  once" covers reply bytes that follow each other (and the request) with silences of at most
+  :data:`LOCKSTEP_GAP_S` of simulated time; a reply that starts after a longer silence (a
+  ``late=`` fault, delayed past the client's packet timeout) is held back and written when the
+  client's silence has reached it. So a late reply is late over the pty too.
 - realtime: the simulated clock follows the wall clock, the World advances in real time and reply
   bytes are written when they become due.
+
+In both modes the server reads what the client writes as soon as it can, whatever the servos do:
+a client that floods the bus without reading is taken at the line rate or faster (the bus
+drops what a busy servo cannot hear, :class:`~hal.virtual.bus.VirtualBus`), and the replies
+nobody reads are dropped when the pty is full (an adapter's receive overrun).
 
 Whoever touches the bus while the server runs must hold :attr:`PtyServer.lock`.
 """
@@ -48,15 +57,16 @@ import tty
 from types import TracebackType
 
 from hal.baud import SUPPORTED_BAUDRATES
-from hal.virtual.bus import VirtualBus
+from hal.virtual.bus import VirtualBus, byte_time
+from hal.virtual.pty_input import ClientInput
 
-__all__ = ["LOCKSTEP_GAP_S", "PtyServer", "line_speed"]
+__all__ = ["CATCH_UP_CHUNK_S", "CATCH_UP_TICK_S", "LOCKSTEP_GAP_S", "PtyServer", "line_speed"]
 
 _log = logging.getLogger(__name__)
 
-_LOCKSTEP_POLL = 0.05  # s between checks for stop() when idle
 _REALTIME_POLL = 0.001  # s: granularity of the simulated clock in realtime mode
 _READ_CHUNK = 4096
+_LOCKSTEP_PIECE = 512  # bytes put on the bus between reads of the pty (about 0.5 ms of work)
 
 _TCGETS2 = 0x802C542A  # Linux ioctl: struct termios2 (44 bytes), speeds at offsets 36 and 40
 _TERMIOS2_SIZE = 44
@@ -88,6 +98,14 @@ LOCKSTEP_GAP_S = 0.01
 """Longest silence (simulated s) inside a reply stream that lockstep writes out at once; well
 below the SDK's packet timeout (34 ms plus the transfer time)."""
 
+CATCH_UP_TICK_S = 0.005
+"""Lockstep: wall seconds of client silence after which the server simulates it in the
+background (about one World time step; simulating it takes well under a millisecond)."""
+
+CATCH_UP_CHUNK_S = 0.02
+"""Lockstep: most seconds of owed silence simulated in one go before the pty is checked again
+(five 4 ms World steps), so a request waits for at most that much simulation."""
+
 
 class PtyServer:
     """A pseudo-terminal whose far end is a virtual bus. Use ``with PtyServer(bus) as server:``."""
@@ -98,10 +116,10 @@ class PtyServer:
         self.realtime = realtime
         self.lock = threading.Lock()
         self._master: int | None = None
-        self._slave: int | None = None
         self._path: str | None = None
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
+        self._input: ClientInput | None = None
         self.dropped_bytes = 0
         """Reply bytes the client did not read in time (the pty was full): lost, as on a wire."""
 
@@ -117,11 +135,14 @@ class PtyServer:
         if self._thread is not None:
             raise RuntimeError("the pty server is already running")
         master, slave = os.openpty()
-        os.fchmod(slave, 0o600)
-        tty.setraw(slave)
+        try:
+            os.fchmod(slave, 0o600)
+            tty.setraw(slave)
+            self._path = os.ttyname(slave)
+        finally:
+            os.close(slave)  # so a client's close shows (pty_input); the master keeps the settings
         os.set_blocking(master, False)
-        self._master, self._slave = master, slave
-        self._path = os.ttyname(slave)
+        self._master = master
         self._stop = threading.Event()
         self._thread = threading.Thread(
             target=self.serve_forever,
@@ -138,10 +159,9 @@ class PtyServer:
         if self._thread is not None:
             self._thread.join()
             self._thread = None
-        for fd in (self._master, self._slave):
-            if fd is not None:
-                os.close(fd)
-        self._master = self._slave = None
+        if self._master is not None:
+            os.close(self._master)
+        self._master = None
         self._path = None
 
     def __enter__(self) -> PtyServer:
@@ -161,33 +181,80 @@ class PtyServer:
         master = self._master
         if master is None:
             raise RuntimeError("the pty is not open: call start()")
+        self._input = ClientInput(master)
+        if self.realtime:
+            self._serve_realtime(master, stop_event)
+        else:
+            self._serve_lockstep(master, stop_event)
+
+    @property
+    def discarded_bytes(self) -> int:
+        """Bytes a client wrote and closed the port on before the bus took them (see
+        :mod:`hal.virtual.pty_input`)."""
+        return 0 if self._input is None else self._input.discarded_bytes
+
+    def _wait_for_client(self, master: int, timeout: float) -> None:
+        """Wait up to ``timeout`` s for the client's bytes (only while the backlog has room; with
+        no client, at most :data:`_REALTIME_POLL` before looking for one again)."""
+        assert self._input is not None
+        if not self._input.connected:  # the closed pty reads as ready: look again soon
+            time.sleep(min(timeout, _REALTIME_POLL))
+        elif self._input.has_room:
+            select.select([master], [], [], timeout)
+        elif timeout > 0:
+            time.sleep(timeout)
+
+    def _serve_realtime(self, master: int, stop_event: threading.Event) -> None:
+        """The clock follows the wall clock; the client's bytes go on the bus back to back, never
+        ahead of the wall clock by more than a poll (a flood is taken at the line rate)."""
+        client = self._input
+        assert client is not None
         wall_start, sim_start = time.monotonic(), self.bus.now
-        accounted = wall_start  # lockstep: wall time up to which silence has become sim time
         while not stop_event.is_set():
-            readable, _, _ = select.select([master], [], [], self._poll_timeout())
+            self._wait_for_client(master, 0.0 if client else self._realtime_poll_timeout())
             with self.lock:
-                data = _read_available(master) if readable else b""
-                if self.realtime:
+                client.fill()
+                target = sim_start + time.monotonic() - wall_start
+                room = target + _REALTIME_POLL - self.bus.now  # s of wire free up to the poll
+                if client and room > 0:
+                    baudrate = self._client_baudrate()
+                    budget = min(_READ_CHUNK, max(1, int(room / byte_time(baudrate))))
+                    self.bus.write(client.take(budget), baudrate)
+                self.bus.wait(target - self.bus.now)
+                reply = self.bus.read(_READ_CHUNK)
+            self._send(master, reply)
+            if client and not reply and self.bus.now > target:  # the wire is busy: let it pass
+                time.sleep(min(self.bus.now - target, _REALTIME_POLL))
+
+    def _serve_lockstep(self, master: int, stop_event: threading.Event) -> None:
+        """The client's silence passes in the background; its bytes go on the bus at once."""
+        client = self._input
+        assert client is not None
+        owed = 0.0  # wall s of the client's silence not yet simulated
+        mark = time.monotonic()  # wall time up to which silence has been added to ``owed``
+        while not stop_event.is_set():
+            self._wait_for_client(master, 0.0 if client else self._lockstep_poll_timeout(owed))
+            now = time.monotonic()
+            owed += now - mark
+            mark = now
+            with self.lock:
+                client.fill()
+                data = client.take(_LOCKSTEP_PIECE)
+                reply = b""
+                if data or owed >= CATCH_UP_TICK_S or self.bus.pending():
+                    paid = min(owed, CATCH_UP_CHUNK_S)
+                    self.bus.wait(paid)  # the client's silence passes
+                    owed -= paid
                     if data:
                         self.bus.write(data, self._client_baudrate())
-                    self.bus.wait(sim_start + time.monotonic() - wall_start - self.bus.now)
-                    reply = self.bus.read(_READ_CHUNK)
-                else:
-                    reply = b""
-                    if data or self.bus.pending():
-                        now = time.monotonic()
-                        self.bus.wait(now - accounted)  # the client's silence passes
-                        accounted = now
-                        if data:
-                            self.bus.write(data, self._client_baudrate())
-                        reply = self._run_replies()
+                    reply = self._run_replies()
             self._send(master, reply)
-            if reply or data:
-                accounted = time.monotonic()
+            if data or reply:  # serving is not the client's silence
+                mark = time.monotonic()
 
     def _client_baudrate(self) -> int:
         """The line speed the client set on the pty (bps); ``baudrate`` if unreadable."""
-        speed = None if self._slave is None else line_speed(self._slave)
+        speed = None if self._master is None else line_speed(self._master)
         return self.baudrate if speed is None else speed
 
     def _send(self, fd: int, data: bytes) -> None:
@@ -196,23 +263,30 @@ class PtyServer:
         while view:
             try:
                 written = os.write(fd, view)
-            except BlockingIOError:
+            except OSError:  # full (EAGAIN), or no client has the pty open (EIO)
                 self.dropped_bytes += len(view)
                 _log.debug("client not reading: %d reply bytes dropped", len(view))
                 return
             view = view[written:]
 
-    def _poll_timeout(self) -> float:
+    def _realtime_poll_timeout(self) -> float:
+        """Seconds until the next reply byte is due, at most :data:`_REALTIME_POLL`."""
         with self.lock:
             arrival = self.bus.next_arrival()
             now = self.bus.now
-        if not self.realtime:  # a held reply is due after that much of the client's silence
-            return (
-                _LOCKSTEP_POLL if arrival is None else max(0.0, min(arrival - now, _LOCKSTEP_POLL))
-            )
         if arrival is None:
             return _REALTIME_POLL
         return max(0.0, min(arrival - now, _REALTIME_POLL))
+
+    def _lockstep_poll_timeout(self, owed: float) -> float:
+        """Wall seconds until the owed silence reaches a tick, or reaches a held reply."""
+        timeout = max(0.0, CATCH_UP_TICK_S - owed)
+        with self.lock:
+            arrival = self.bus.next_arrival()
+            now = self.bus.now
+        if arrival is not None:  # a held reply is due after that much of the client's silence
+            timeout = max(0.0, min(timeout, arrival - now - owed))
+        return timeout
 
     def _run_replies(self) -> bytes:
         """Lockstep: advance the clock through the reply bytes that follow without a silence
@@ -224,11 +298,3 @@ class PtyServer:
             reply += self.bus.read(_READ_CHUNK)
             arrival = self.bus.next_arrival()
         return bytes(reply)
-
-
-def _read_available(fd: int) -> bytes:
-    """What the client has written (non-blocking; nothing if select's wake-up was spurious)."""
-    try:
-        return os.read(fd, _READ_CHUNK)
-    except BlockingIOError:
-        return b""

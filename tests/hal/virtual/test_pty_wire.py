@@ -47,15 +47,13 @@ def test_only_the_servo_at_the_clients_rate_answers(two_rates: PtyServer) -> Non
 
 def test_a_client_that_never_reads_does_not_wedge_the_bus(two_rates: PtyServer) -> None:
     writer = open_port(two_rates.path, 1_000_000)
-    ping = encode_instruction(1, 0x01)
-    for _ in range(20_000):  # ~ 120 kB of replies, more than the pty holds
-        writer.writePort(ping)
-    writer.closePort()
+    read_50 = encode_instruction(1, 0x02, bytes([0, 50]))
+    for _ in range(10_000):  # one in ~14 answered (the servo is deaf while it answers): 39 kB
+        writer.writePort(read_50)
     deadline = time.monotonic() + 20
-    dropped = -1
-    while dropped != two_rates.dropped_bytes and time.monotonic() < deadline:
-        dropped = two_rates.dropped_bytes  # wait until every queued ping has been answered
-        time.sleep(0.3)
+    while two_rates.dropped_bytes == 0 and time.monotonic() < deadline:
+        time.sleep(0.05)  # the replies fill the pty, and the rest are lost
+    writer.closePort()
     assert two_rates.dropped_bytes > 0
     fresh = open_port(two_rates.path, 1_000_000)  # opening flushes what is left in the pty
     assert ph.ping(fresh, 1) == (310, COMM_SUCCESS, 0)
