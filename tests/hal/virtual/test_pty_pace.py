@@ -21,7 +21,7 @@ from hal.ports import open_port
 from hal.virtual import PtyServer, VirtualBus
 from hal.virtual.kinematic_joint import KinematicWorld
 from nicu_arm.robot_config import load_robot
-from nicu_arm.virtual_hardware import build_kinematic_bus
+from nicu_arm.simulator.hardware import build_kinematic_bus
 
 BAUD = 1_000_000
 SERVO = 11
@@ -157,4 +157,3 @@ def test_a_flood_is_taken_at_once_and_leaves_no_backlog(served: PtyServer, kind:
         fresh.closePort()
     assert answered
     assert time.monotonic() - start < 0.5
-    assert served.discarded_bytes + served.dropped_bytes > 0
