@@ -11,6 +11,11 @@ How the hand position is sensed is a seam (:class:`HandSensor`): on the simulato
 PyBullet's ``hand`` link; on hardware it is forward kinematics of the measured joints (an external
 tracker would be another sensor).
 
+A joint that stalls short of its goal (its servo reports Moving, its shaft stays at rest for the
+robot's ``stall_time``: pressed on an obstacle) ends the move as refused
+(:class:`~nicu_arm.errors.StalledMoveError`, the arm holding where it is) instead of waiting
+out the move's timeout.
+
 Faults: a transient fault during a move (no or corrupt reply after the bus's retries, a servo
 error bit, a supply voltage out of range) holds the present position and raises; overload and
 overheating (the servo's bits or the watchdog's limits) also turn the torque off. Every state
@@ -40,6 +45,7 @@ from nicu_arm.errors import (
     MoveTimeoutError,
     OperatingModeError,
     ServoPowerLossError,
+    StalledMoveError,
     WatchdogError,
 )
 from nicu_arm.robot_config import RobotConfig
@@ -254,14 +260,14 @@ class Arm:
 
     # -- sensing -----------------------------------------------------------------------------
 
-    def _read_state(self) -> tuple[np.ndarray, list[ServoReading], bool]:
-        """Joint angles (radians), watchdog readings, and whether any servo is moving; the
-        torque state of each servo goes to ``_torque_states``."""
+    def _read_state(self) -> tuple[np.ndarray, list[ServoReading], np.ndarray]:
+        """Joint angles (radians), watchdog readings, and each servo's Moving flag; the torque
+        state of each servo goes to ``_torque_states``."""
         values = self.bus.bulk_read(self._state_request)
         joints = np.empty(len(self._servos))
         torque = np.empty(len(self._servos), dtype=bool)
         readings = []
-        moving = False
+        moving = np.empty(len(self._servos), dtype=bool)
         for index, (servo, calibration) in enumerate(
             zip(self._servos, self._joint_calibrations, strict=True)
         ):
@@ -276,7 +282,7 @@ class Arm:
                     voltage_v=volts_from_register(v[roles.present_voltage]),
                 )
             )
-            moving = moving or bool(v["moving"])
+            moving[index] = bool(v["moving"])
             torque[index] = bool(v["torque_enable"])
         self._torque_states = torque
         return joints, readings, moving
@@ -336,10 +342,13 @@ class Arm:
         cap = _MAX_FIRST_WAIT_FRACTION * self.robot.safety.load_trip_time
         self._settle_margin = min(max(self._settle_margin, 0.0), cap)
 
-    def _settle(self, timeout: float, watchdog: Watchdog, travel: float = 0.0) -> np.ndarray:
-        """Wait for the move (see the class docstring), then poll until no servo moves; the
-        watchdog checks every reading. Returns the joints. ``travel`` (s): the longest joint
-        travel at the speed cap."""
+    def _settle(
+        self, goal: np.ndarray, timeout: float, watchdog: Watchdog, travel: float = 0.0
+    ) -> np.ndarray:
+        """Wait for the move to ``goal`` (radians; see the class docstring), then poll until no
+        servo moves; the watchdog checks every reading, and that the moving joints make
+        progress. Returns the joints. ``travel`` (s): the longest joint travel at the speed
+        cap."""
         waited = self._initial_wait(travel)
         if waited > 0:
             self._wait(waited)
@@ -354,9 +363,10 @@ class Arm:
                     [self._servos[i].servo_id for i in restarted],
                 )
             watchdog.check(readings, waited)
-            if not moving:
+            if not moving.any():
                 self._learn_margin(polls == 1)
                 return joints
+            watchdog.check_progress(joints, goal, moving, waited)
             if waited >= timeout:
                 raise MoveTimeoutError(
                     f"the servos did not stop within {timeout:.1f} s of simulated or real time; "
@@ -412,7 +422,10 @@ class Arm:
             for waypoint in waypoints:
                 self._send_goal(waypoint)
                 travel = float((np.abs(waypoint - joints) / self._speed_caps).max())
-                joints = self._settle(timeout, self.policy.watchdog(), travel)
+                joints = self._settle(waypoint, timeout, self.policy.watchdog(), travel)
+        except StalledMoveError:
+            self._stop(cut_torque=False)
+            raise
         except WatchdogError as error:
             self._stop(cut_torque=error.torque_cut)
             raise

@@ -12,6 +12,8 @@ command line). :class:`UsageError` makes the CLI exit with code 2, any other err
 
 from __future__ import annotations
 
+import math
+
 from hal.errors import HalError
 
 __all__ = [
@@ -35,6 +37,7 @@ __all__ = [
     "ServoPowerLossError",
     "SimulatorError",
     "SpaceError",
+    "StalledMoveError",
     "SweepError",
     "TemperatureLimitError",
     "UnreachableGoalError",
@@ -101,6 +104,25 @@ class SafetyLimitError(NicuArmError, ValueError):
 
 class CollisionError(SafetyLimitError):
     """A commanded target (or a waypoint toward it) would make the robot collide with itself."""
+
+
+class StalledMoveError(SafetyLimitError):
+    """A joint stopped short of its goal: its servo reported Moving while the shaft stayed at
+    rest for the stall time (something blocks it, the torso say). The move is refused there, the
+    arm holds where it is; like a target outside the limits, it says the goal is not reachable
+    from here, not that the arm is in trouble.
+
+    ``residual`` is the goal minus the measured joint angle, in radians.
+    """
+
+    def __init__(self, joint: str, servo_id: int, residual: float, stall_time: float) -> None:
+        self.joint = joint
+        self.servo_id = servo_id
+        self.residual = residual
+        super().__init__(
+            f"move refused: {joint} (servo {servo_id}) stalled {math.degrees(residual):+.1f} deg "
+            f"short of its goal, at rest for {stall_time:.2f} s; the arm holds where it is"
+        )
 
 
 class WatchdogError(NicuArmError):

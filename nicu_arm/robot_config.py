@@ -112,7 +112,8 @@ class SafetyConfig:
     and Torque Limit on Protocol 1.0, Profile Velocity and Goal PWM on 2.0; speed 0 = no cap);
     load in percent of the torque limit, temperature in °C, voltages in volts;
     ``load_trip_time`` is how long (s) the load may stay above its limit before the watchdog
-    stops the arm.
+    stops the arm; ``stall_time`` how long (s) a servo may report Moving with its shaft at rest
+    short of its goal before the move is refused as stalled (``stall_time_s``, default 0.2).
     """
 
     max_step_deg: float
@@ -126,6 +127,7 @@ class SafetyConfig:
     max_voltage_v: float
     profile_acceleration: int = 0
     """Protocol 2.0 only: Profile Acceleration for moves (214.577 rev/min² units, 0 = none)."""
+    stall_time: float = field(default=0.2, metadata={"yaml": "stall_time_s"})
 
     @functools.cached_property
     def max_step(self) -> float:

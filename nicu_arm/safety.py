@@ -9,7 +9,8 @@ Joint angles here are URDF joint angles in radians, in the order of the robot co
 * A move is cut into waypoints no joint of which changes by more than ``max_step`` from the one
   before (present ± max relative move), and every waypoint is checked for collisions.
 * The watchdog compares load (percent of the torque limit), temperature (°C) and voltage (V) with
-  the robot config's safety limits at every reading while the servos move.
+  the robot config's safety limits at every reading while the servos move, and refuses a move
+  whose joint stalls short of its goal (:meth:`Watchdog.check_progress`).
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from nicu_arm.errors import (
     CollisionError,
     LoadLimitError,
     SafetyLimitError,
+    StalledMoveError,
     TemperatureLimitError,
     VoltageLimitError,
 )
@@ -40,6 +42,10 @@ __all__ = [
 
 
 _log = logging.getLogger(__name__)
+
+REST_TOLERANCE_RAD = math.radians(0.3)
+"""A joint whose angle stays within this of where it came to rest (radians; about 3.5 ticks of a
+4096-tick servo, above a pressed shaft's jitter) is at rest."""
 
 
 class ServoReading(NamedTuple):
@@ -165,6 +171,34 @@ class Watchdog:
     def __init__(self, robot: RobotConfig) -> None:
         self._robot = robot
         self._over_since: dict[int, tuple[float, bool]] = {}  # (elapsed s, pushing positive)
+        self._rest: dict[int, tuple[float, float]] = {}  # joint -> (angle rad, elapsed s) at rest
+
+    def check_progress(
+        self, joints: np.ndarray, goal: np.ndarray, moving: np.ndarray, elapsed: float
+    ) -> None:
+        """Raise :class:`StalledMoveError` for the first joint whose servo reports Moving
+        (``moving``) while its angle (``joints``, radians) has stayed within
+        :data:`REST_TOLERANCE_RAD` of where it came to rest, more than that short of its
+        ``goal`` (radians), for ``stall_time`` seconds of the move (``elapsed``): it makes no
+        progress, and would not until the move's timeout. Call it with every reading of one
+        waypoint."""
+        stall_time = self._robot.safety.stall_time
+        for index, (joint, angle, target, still_moving) in enumerate(
+            zip(self._robot.joints, joints, goal, moving, strict=True)
+        ):
+            rest = self._rest.get(index)
+            settling = abs(target - angle) <= REST_TOLERANCE_RAD  # at rest there: not stalled
+            if (
+                not still_moving
+                or settling
+                or rest is None
+                or abs(angle - rest[0]) > REST_TOLERANCE_RAD
+            ):
+                self._rest[index] = (float(angle), elapsed)
+            elif elapsed - rest[1] >= stall_time:
+                raise StalledMoveError(
+                    joint.name, joint.servo_id, float(target - angle), elapsed - rest[1]
+                )
 
     def check(self, readings: Sequence[ServoReading], elapsed: float) -> None:
         """Raise the matching :class:`WatchdogError` for ``readings`` taken ``elapsed`` seconds
