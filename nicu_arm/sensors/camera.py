@@ -13,7 +13,9 @@ def _build(context: SensorContext) -> HandSensor:
     if context.simulator is not None:
         from nicu_arm.vision.sim_camera import camera_rig, sim_camera_sensor
 
-        return sim_camera_sensor(context.robot, camera_rig(context.simulator))
+        return sim_camera_sensor(
+            context.robot, camera_rig(context.simulator), context.simulator.bus
+        )
     from nicu_arm.vision.real_camera import real_camera_sensor
 
     return real_camera_sensor(context.robot, context.backend)

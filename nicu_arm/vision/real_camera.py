@@ -32,4 +32,5 @@ def real_camera_sensor(robot: RobotConfig, backend: str) -> CameraHandSensor:
         marker_mount(config.marker),
         placement.matrix(),
         release=camera.close,
+        camera_name=f"camera {placement.device}",
     )

@@ -4,12 +4,17 @@ Each measurement takes a frame, finds the hand's marker (:mod:`nicu_arm.vision.d
 chains three transforms: base frame -> camera optical frame (the camera's pose: from the URDF on
 the simulator, from ``nicu-arm calibrate-camera`` on a real robot), camera -> marker (the
 detected pose), marker -> hand link (the inverse of the marker's mount in the robot config).
-The result is the hand link's origin in metres, base frame. A frame in which the marker is not
-found raises :class:`~nicu_arm.errors.MarkerNotSeenError`: the learner skips and counts it.
+The result is the hand link's origin in metres, base frame. A marker lost for a moment (a hand
+passing in front of the camera, a blurred frame) does not fail the measurement: the sensor
+looks again every :data:`MARKER_RETRY_INTERVAL_S` for up to ``retry_time`` seconds
+(:data:`MARKER_RETRY_S` by default; simulated seconds on the simulator) while the arm holds;
+only a marker still unseen then raises :class:`~nicu_arm.errors.MarkerNotSeenError`, with a
+hint naming the camera and the marker: the learner skips and counts it, a command exits 1.
 """
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Protocol
@@ -23,7 +28,20 @@ from nicu_arm.kinematics import rpy_matrix
 from nicu_arm.vision.detection import MarkerDetector, MarkerPose, Regions, draw_detections
 from nicu_arm.vision.markers import MarkerSpec
 
-__all__ = ["CameraHandSensor", "FrameSource", "marker_mount", "marker_spec", "save_picture"]
+__all__ = [
+    "MARKER_RETRY_INTERVAL_S",
+    "MARKER_RETRY_S",
+    "CameraHandSensor",
+    "FrameSource",
+    "marker_mount",
+    "marker_spec",
+    "save_picture",
+]
+
+MARKER_RETRY_S = 0.5
+"""Default seconds the camera sensor keeps looking for a marker it did not find."""
+MARKER_RETRY_INTERVAL_S = 0.1
+"""Seconds between two looks for a marker not found (about three frames of a 30 fps camera)."""
 
 
 class FrameSource(Protocol):
@@ -56,8 +74,12 @@ class CameraHandSensor:
     """Senses the hand through ``marker`` (carried at ``mount``, hand link frame) in the frames
     of ``source``; ``camera_pose`` (4, 4) is the camera's optical frame in the base frame.
 
-    ``unseen`` counts the frames in which the marker was not found; :attr:`last` is the latest
-    frame and the marker poses found in it. ``release`` is called by :meth:`close`.
+    A marker not found is looked for again every :data:`MARKER_RETRY_INTERVAL_S` for up to
+    ``retry_time`` seconds, measured by ``clock`` and let pass by ``wait`` (the wall clock by
+    default; the simulator's clock on the simulator); 0 gives up at once. ``camera_name`` names
+    the camera in the error's hint. ``unseen`` counts the measurements that gave up and
+    ``retried`` the frames that did not show the marker before a later one did; :attr:`last` is
+    the latest frame and the marker poses found in it. ``release`` is called by :meth:`close`.
     """
 
     def __init__(
@@ -68,36 +90,58 @@ class CameraHandSensor:
         mount: np.ndarray,
         camera_pose: np.ndarray,
         release: Callable[[], None] | None = None,
+        *,
+        camera_name: str = "the camera",
+        retry_time: float = MARKER_RETRY_S,
+        wait: Callable[[float], None] = time.sleep,
+        clock: Callable[[], float] = time.monotonic,
     ) -> None:
+        if retry_time < 0:
+            raise ValueError(f"retry_time must be >= 0 s, got {retry_time}")
         self.source = source
         self._release = release
         self.detector = detector
         self.marker = marker
         self.camera_pose = np.asarray(camera_pose, dtype=float)
         self._hand_in_marker = np.linalg.inv(np.asarray(mount, dtype=float))
+        self.camera_name = camera_name
+        self.retry_time = retry_time
+        self._wait = wait
+        self._clock = clock
         self.unseen = 0
+        self.retried = 0
         self.last: tuple[np.ndarray, list[MarkerPose]] | None = None
 
     def hand_position(self, joints: np.ndarray) -> np.ndarray:
         """The hand link's origin (3,), metres, base frame; the joints are not used."""
-        image, regions = self.source.capture()
-        seen = self.detector.find(image, self.marker, regions)
-        self.last = (image, [] if seen is None else [seen])
+        seen = self._look(self.marker)
+        deadline = self._clock() + self.retry_time
+        while seen is None and self._clock() < deadline:
+            self._wait(MARKER_RETRY_INTERVAL_S)
+            self.retried += 1
+            seen = self._look(self.marker)
         if seen is None:
             self.unseen += 1
             raise MarkerNotSeenError(
                 f"marker {self.marker.marker_id} ({self.marker.dictionary}) not found in the "
-                "camera's image (out of view, occluded or blurred)"
+                f"camera's image for {self.retry_time:.1f} s (out of view, occluded or blurred)",
+                hint=f"bring marker {self.marker.marker_id} on the hand into the view of "
+                f"{self.camera_name}, unoccluded and in focus, or reach goals where it is seen",
             )
         return (self.camera_pose @ seen.pose @ self._hand_in_marker)[:3, 3].copy()
+
+    def _look(self, marker: MarkerSpec) -> MarkerPose | None:
+        """One frame: ``marker``'s pose in it, or None."""
+        image, regions = self.source.capture()
+        seen = self.detector.find(image, marker, regions)
+        self.last = (image, [] if seen is None else [seen])
+        return seen
 
     def marker_pose(self, marker: MarkerSpec) -> np.ndarray:
         """Another ``marker`` in view: its frame in the base frame (4, 4), metres (its centre
         and, in the third column, the normal out of its face); :class:`MarkerNotSeenError`
         when it is not found."""
-        image, regions = self.source.capture()
-        seen = self.detector.find(image, marker, regions)
-        self.last = (image, [] if seen is None else [seen])
+        seen = self._look(marker)
         if seen is None:
             raise MarkerNotSeenError(
                 f"marker {marker.marker_id} ({marker.dictionary}) not found in the camera's image"

@@ -28,6 +28,7 @@ from nicu_arm.vision.markers import MarkerSpec
 from nicu_arm.vision.sensor import CameraHandSensor, marker_mount, marker_spec
 
 if TYPE_CHECKING:
+    from hal.virtual.bus import VirtualBus
     from nicu_arm.simulator import VirtualHardware
 
 __all__ = [
@@ -135,11 +136,25 @@ def camera_rig(hardware: VirtualHardware) -> SimCameraRig:
     )
 
 
-def sim_camera_sensor(robot: RobotConfig, rig: SimCameraRig) -> CameraHandSensor:
+def sim_camera_sensor(
+    robot: RobotConfig, rig: SimCameraRig, bus: VirtualBus | None = None
+) -> CameraHandSensor:
     """The camera hand sensor of a simulated robot: the rig's frames, its pinhole, the camera
-    pose by the URDF."""
+    pose by the URDF. A marker not found is looked for again in ``bus``'s simulated time; with
+    no bus nothing moves between two looks, so the sensor gives up at once."""
     config = camera_config(robot)
     detector = MarkerDetector(config.marker.dictionary, rig.intrinsics.matrix())
+    pose, mount = urdf_camera_pose(robot), marker_mount(config.marker)
+    name = "the simulated camera"
+    if bus is None:
+        return CameraHandSensor(rig, detector, rig.marker, mount, pose, camera_name=name)
     return CameraHandSensor(
-        rig, detector, rig.marker, marker_mount(config.marker), urdf_camera_pose(robot)
+        rig,
+        detector,
+        rig.marker,
+        mount,
+        pose,
+        camera_name=name,
+        wait=bus.wait,
+        clock=lambda: bus.now,
     )

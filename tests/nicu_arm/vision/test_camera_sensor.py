@@ -1,5 +1,6 @@
 """The camera hand sensor on the simulator: the hand where the simulator has it, an unseen
-marker skipped and counted, a target marker found where it was put."""
+marker skipped and counted, a marker lost for a moment looked for again, a target marker found
+where it was put."""
 
 from __future__ import annotations
 
@@ -13,9 +14,10 @@ from nicu_arm.errors import MarkerNotSeenError
 from nicu_arm.learning.babbling_arm import GuardedArm
 from nicu_arm.robot_config import RobotConfig, load_robot
 from nicu_arm.simulator.hardware import VirtualHardware, create_virtual_hardware
+from nicu_arm.vision.detection import Regions
 from nicu_arm.vision.markers import MarkerSpec
-from nicu_arm.vision.sensor import CameraHandSensor
-from nicu_arm.vision.sim_camera import camera_rig, sim_camera_sensor
+from nicu_arm.vision.sensor import MARKER_RETRY_S, CameraHandSensor
+from nicu_arm.vision.sim_camera import SimCameraRig, camera_rig, sim_camera_sensor
 
 
 def _small_camera(robot: RobotConfig) -> RobotConfig:
@@ -82,6 +84,58 @@ def test_a_target_marker_is_found_where_it_was_put(
     assert pose[:3, 2] @ to_camera / np.linalg.norm(to_camera) > 0.95
     picture = sensor.picture([sensor.marker, target])
     assert picture.shape == (480, 640, 3)
+
+
+class _Occluded:
+    """The rig's frames, black (a hand in front of the lens) until simulated time ``until``."""
+
+    def __init__(self, rig: SimCameraRig, hardware: VirtualHardware, until: float) -> None:
+        self.rig, self.bus, self.until = rig, hardware.bus, until
+
+    def capture(self) -> tuple[np.ndarray, Regions]:
+        image, regions = self.rig.capture()
+        return (np.zeros_like(image) if self.bus.now < self.until else image), regions
+
+    def view(self) -> np.ndarray:
+        return self.rig.view()
+
+
+def _occluded_sensor(
+    robot: RobotConfig, hardware: VirtualHardware, seconds: float
+) -> CameraHandSensor:
+    """The simulator's camera sensor (retrying in simulated time), the hand in view at home,
+    the lens covered for the next ``seconds``."""
+    _pose(robot, hardware, np.array([robot.home[j.name] for j in robot.learn_joints]))
+    rig = camera_rig(hardware)
+    sensor = sim_camera_sensor(robot, rig, hardware.bus)
+    sensor.source = _Occluded(rig, hardware, hardware.bus.now + seconds)
+    return sensor
+
+
+def test_a_marker_lost_for_a_moment_is_found_again(
+    simulated: tuple[RobotConfig, VirtualHardware, CameraHandSensor],
+) -> None:
+    robot, hardware, _ = simulated
+    sensor = _occluded_sensor(robot, hardware, 0.25)
+    start = hardware.bus.now
+    sensed = sensor.hand_position(np.zeros(len(robot.joints)))
+    assert np.linalg.norm(sensed - hardware.hand_position()) < 0.005
+    assert 0.25 <= hardware.bus.now - start < MARKER_RETRY_S
+    assert sensor.retried >= 2 and sensor.unseen == 0
+
+
+def test_a_marker_lost_for_longer_fails_naming_the_camera_and_the_marker(
+    simulated: tuple[RobotConfig, VirtualHardware, CameraHandSensor],
+) -> None:
+    robot, hardware, _ = simulated
+    sensor = _occluded_sensor(robot, hardware, 5.0)
+    start = hardware.bus.now
+    with pytest.raises(MarkerNotSeenError, match="marker 7") as caught:
+        sensor.hand_position(np.zeros(len(robot.joints)))
+    assert MARKER_RETRY_S <= hardware.bus.now - start < MARKER_RETRY_S + 0.2
+    assert caught.value.hint is not None
+    assert "marker 7" in caught.value.hint and "the simulated camera" in caught.value.hint
+    assert sensor.unseen == 1
 
 
 class _Unseen:
