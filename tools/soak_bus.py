@@ -65,10 +65,13 @@ class Client:
     def learn_models(self) -> None:
         """The model number of every servo (its PING's), to check what READs return."""
         for servo_id in self.ids:
-            model, result, _ = self.handler.ping(self.port, servo_id)
-            if result != COMM_SUCCESS:
+            for _ in range(3):  # a loaded machine may make the first ones late
+                model, result, _ = self.handler.ping(self.port, servo_id)
+                if result == COMM_SUCCESS:
+                    self.models[servo_id] = model
+                    break
+            else:
                 raise RuntimeError(f"servo {servo_id} does not answer a PING")
-            self.models[servo_id] = model
 
     def transaction(self) -> tuple[str, float]:
         """One random transaction: its outcome and latency (ms). READs and group reads start

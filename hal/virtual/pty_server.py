@@ -34,10 +34,14 @@ Clock modes:
 - realtime: the simulated clock follows the wall clock, the World advances in real time and reply
   bytes are written when they become due.
 
-In both modes the server reads what the client writes as soon as it can, whatever the servos do:
-a client that floods the bus without reading is taken at the line rate or faster (the bus
-drops what a busy servo cannot hear, :class:`~hal.virtual.bus.VirtualBus`), and the replies
-nobody reads are dropped when the pty is full (an adapter's receive overrun).
+Floods, in both modes: the server takes what the client writes off the pty at once, into a
+backlog that the client's close or flush drops (:mod:`hal.virtual.pty_input`), so a client's
+writes never wait for the simulation. Lockstep puts the backlog on the bus in small pieces
+between looks at the pty (several times the line rate); realtime at
+the line rate, never more than a poll ahead of the wall clock. A servo does not hear the bus
+while it answers (:class:`~hal.virtual.bus.VirtualBus`), so a flood gets one answer per
+request-and-reply time and leaves no queue of replies; those nobody reads are dropped when the
+pty is full (an adapter's receive overrun). See docs/virtual-bus-pace.md for the figures.
 
 Whoever touches the bus while the server runs must hold :attr:`PtyServer.lock`.
 """
