@@ -213,7 +213,7 @@ def soak(args: argparse.Namespace) -> dict[str, object]:
         "latency": _stats(client.latencies_ms),
         "latency_first_after_pause": _stats(after_pause),
         "latency_first_after_flood": _stats(after_flood),
-        "flood_accepted_s": _stats([s * 1000.0 for s in flood_seconds]),
+        "flood_accepted": _stats([s * 1000.0 for s in flood_seconds]),
     }
 
 
