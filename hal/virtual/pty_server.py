@@ -70,7 +70,7 @@ _log = logging.getLogger(__name__)
 
 _REALTIME_POLL = 0.001  # s: granularity of the simulated clock in realtime mode
 _READ_CHUNK = 4096
-_LOCKSTEP_PIECE = 512  # bytes put on the bus between reads of the pty (about 0.5 ms of work)
+_PIECE = 512  # most bytes put on the bus between two reads of the pty (about 0.5 ms of work)
 
 _TCGETS2 = 0x802C542A  # Linux ioctl: struct termios2 (44 bytes), speeds at offsets 36 and 40
 _TERMIOS2_SIZE = 44
@@ -222,7 +222,7 @@ class PtyServer:
                 room = target + _REALTIME_POLL - self.bus.now  # s of wire free up to the poll
                 if client and room > 0:
                     baudrate = self._client_baudrate()
-                    budget = min(_READ_CHUNK, max(1, int(room / byte_time(baudrate))))
+                    budget = min(_PIECE, max(1, int(room / byte_time(baudrate))))
                     self.bus.write(client.take(budget), baudrate)
                 self.bus.wait(target - self.bus.now)
                 reply = self.bus.read(_READ_CHUNK)
@@ -243,7 +243,7 @@ class PtyServer:
             mark = now
             with self.lock:
                 client.fill()
-                data = client.take(_LOCKSTEP_PIECE)
+                data = client.take(_PIECE)
                 reply = b""
                 if data or owed >= CATCH_UP_TICK_S or self.bus.pending():
                     paid = min(owed, CATCH_UP_CHUNK_S)
