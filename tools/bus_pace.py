@@ -34,9 +34,10 @@ from nicu_arm.robot_config import RobotConfig, load_robot
 
 
 @contextmanager
-def served(robot: str, realtime: bool) -> Iterator[str]:
+def served(robot: str, realtime: bool, physics: str = "pybullet") -> Iterator[str]:
     """The pty path of a ``nicu-arm virtual-bus`` subprocess serving ``robot``."""
     command = [sys.executable, "-m", "nicu_arm", "virtual-bus", "--robot", robot]
+    command += ["--physics", physics]
     if realtime:
         command.append("--realtime")
     process = subprocess.Popen(command, stdout=subprocess.PIPE, text=True)
@@ -81,7 +82,7 @@ def _summary(latencies: list[float]) -> str:
 def pause(args: argparse.Namespace, robot: RobotConfig) -> None:
     handler = PacketHandler(robot.bus.protocol)
     servo_id = robot.joints[0].servo_id
-    with served(args.robot, args.realtime) as path:
+    with served(args.robot, args.realtime, args.physics) as path:
         port = open_port(path, robot.bus.baudrate)
         try:
             for seconds in args.pauses:
@@ -134,7 +135,7 @@ def _flood_packet(
 
 def flood(args: argparse.Namespace, robot: RobotConfig) -> None:
     handler = PacketHandler(robot.bus.protocol)
-    with served(args.robot, args.realtime) as path:
+    with served(args.robot, args.realtime, args.physics) as path:
         port = open_port(path, robot.bus.baudrate)
         packet = _flood_packet(args.kind, handler, port, robot, args.read_bytes)
         longest = 0.0
@@ -166,6 +167,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("test", choices=["pause", "flood"])
     parser.add_argument("--robot", default="nicu")
     parser.add_argument("--realtime", action="store_true")
+    parser.add_argument(
+        "--physics",
+        choices=["pybullet", "kinematic"],
+        default="pybullet",
+        help="kinematic: a World that costs nothing, for the machine's own latency",
+    )
     parser.add_argument("--pauses", type=float, nargs="+", default=[0.0, 1.0, 5.0])
     parser.add_argument("--trials", type=int, default=3, help="pauses of each length")
     parser.add_argument("--read-bytes", type=int, default=50)
