@@ -9,8 +9,8 @@ import pytest
 
 from nicu_arm.backends import open_session
 from nicu_arm.errors import StalledMoveError
-from nicu_arm.learning.arm_adapter import LearnedJoints
-from nicu_arm.learning.environment import GuardedArm
+from nicu_arm.learning.babbling_arm import GuardedArm
+from nicu_arm.learning.learned_joints import LearnedJoints
 from nicu_arm.robot_config import load_robot
 
 GAP = "links=0.01,offsets=2,seed=1"
