@@ -9,6 +9,8 @@ through the real dynamixel_sdk, as a user's program would:
 - ``flood``: write ``--requests`` READ(``--read-bytes``) requests (or SYNC_READ / BULK_READ of
   every servo, ``--kind``) back to back without reading; prints how long the writes took to be
   accepted, the longest single write, and then the latency of a new client's first PING.
+- ``idle``: the server's CPU time over ``--seconds`` with no client, then with a client that
+  has the port open and says nothing (lockstep simulates the silence as it passes).
 
 Run from the repository root:
 
@@ -20,12 +22,14 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import statistics
 import subprocess
 import sys
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
+from pathlib import Path
 
 from dynamixel_sdk import COMM_SUCCESS, GroupBulkRead, GroupSyncRead, PacketHandler, PortHandler
 
@@ -34,8 +38,11 @@ from nicu_arm.robot_config import RobotConfig, load_robot
 
 
 @contextmanager
-def served(robot: str, realtime: bool, physics: str = "pybullet") -> Iterator[str]:
-    """The pty path of a ``nicu-arm virtual-bus`` subprocess serving ``robot``."""
+def served(
+    robot: str, realtime: bool, physics: str = "pybullet"
+) -> Iterator[tuple[str, subprocess.Popen[str]]]:
+    """The pty path of a ``nicu-arm virtual-bus`` subprocess serving ``robot``, and the
+    process."""
     command = [sys.executable, "-m", "nicu_arm", "virtual-bus", "--robot", robot]
     command += ["--physics", physics]
     if realtime:
@@ -43,10 +50,34 @@ def served(robot: str, realtime: bool, physics: str = "pybullet") -> Iterator[st
     process = subprocess.Popen(command, stdout=subprocess.PIPE, text=True)
     try:
         assert process.stdout is not None
-        yield process.stdout.readline().strip()
+        yield process.stdout.readline().strip(), process
     finally:
         process.terminate()
         process.wait(timeout=30)
+
+
+def _cpu_seconds(pid: int) -> float:
+    """User plus system CPU time (s) of process ``pid`` so far (Linux /proc)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def idle(args: argparse.Namespace, robot: RobotConfig) -> None:
+    with served(args.robot, args.realtime, args.physics) as (path, process):
+        time.sleep(3.0)  # start-up done
+        for client in (False, True):
+            port = open_port(path, robot.bus.baudrate) if client else None
+            cpu, wall = _cpu_seconds(process.pid), time.monotonic()
+            time.sleep(args.seconds)
+            cpu, wall = _cpu_seconds(process.pid) - cpu, time.monotonic() - wall
+            if port is not None:
+                port.closePort()
+            print(
+                f"{args.robot} {'realtime' if args.realtime else 'lockstep'} idle, "
+                f"{'a silent client' if client else 'no client'}: {cpu:.2f} s CPU in "
+                f"{wall:.1f} s ({100 * cpu / wall:.1f} % of a core)",
+                flush=True,
+            )
 
 
 def timed_ping(handler: PacketHandler, port: PortHandler, servo_id: int) -> tuple[str, float]:
@@ -82,7 +113,7 @@ def _summary(latencies: list[float]) -> str:
 def pause(args: argparse.Namespace, robot: RobotConfig) -> None:
     handler = PacketHandler(robot.bus.protocol)
     servo_id = robot.joints[0].servo_id
-    with served(args.robot, args.realtime, args.physics) as path:
+    with served(args.robot, args.realtime, args.physics) as (path, _):
         port = open_port(path, robot.bus.baudrate)
         try:
             for seconds in args.pauses:
@@ -135,7 +166,7 @@ def _flood_packet(
 
 def flood(args: argparse.Namespace, robot: RobotConfig) -> None:
     handler = PacketHandler(robot.bus.protocol)
-    with served(args.robot, args.realtime, args.physics) as path:
+    with served(args.robot, args.realtime, args.physics) as (path, _):
         port = open_port(path, robot.bus.baudrate)
         packet = _flood_packet(args.kind, handler, port, robot, args.read_bytes)
         longest = 0.0
@@ -164,7 +195,8 @@ def flood(args: argparse.Namespace, robot: RobotConfig) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("test", choices=["pause", "flood"])
+    parser.add_argument("test", choices=["pause", "flood", "idle"])
+    parser.add_argument("--seconds", type=float, default=20.0, help="idle: how long to watch")
     parser.add_argument("--robot", default="nicu")
     parser.add_argument("--realtime", action="store_true")
     parser.add_argument(
@@ -182,7 +214,7 @@ def main(argv: list[str] | None = None) -> int:
     robot = load_robot(args.robot)
     if args.kind == "sync_read" and robot.bus.protocol == 1.0:
         parser.error("SYNC_READ is a Protocol 2.0 instruction; use --kind read or bulk_read")
-    (pause if args.test == "pause" else flood)(args, robot)
+    {"pause": pause, "flood": flood, "idle": idle}[args.test](args, robot)
     return 0
 
 

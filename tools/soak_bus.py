@@ -171,7 +171,7 @@ def soak(args: argparse.Namespace) -> dict[str, object]:
     phases: Counter[str] = Counter()
     flood_seconds: list[float] = []
     paused = 0.0
-    with served(args.robot, args.realtime) as path:
+    with served(args.robot, args.realtime) as (path, _):
         port = open_port(path, robot.bus.baudrate)
         client = Client(port, robot, rng)
         client.learn_models()

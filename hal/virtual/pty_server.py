@@ -69,6 +69,7 @@ __all__ = ["CATCH_UP_CHUNK_S", "CATCH_UP_TICK_S", "LOCKSTEP_GAP_S", "PtyServer",
 _log = logging.getLogger(__name__)
 
 _REALTIME_POLL = 0.001  # s: granularity of the simulated clock in realtime mode
+_NO_CLIENT_POLL = 0.005  # s between looks for a client while none has the pty open
 _READ_CHUNK = 4096
 _PIECE = 512  # most bytes put on the bus between two reads of the pty (about 0.5 ms of work)
 
@@ -102,13 +103,13 @@ LOCKSTEP_GAP_S = 0.01
 """Longest silence (simulated s) inside a reply stream that lockstep writes out at once; well
 below the SDK's packet timeout (34 ms plus the transfer time)."""
 
-CATCH_UP_TICK_S = 0.005
+CATCH_UP_TICK_S = 0.02
 """Lockstep: wall seconds of client silence after which the server simulates it in the
-background (about one World time step; simulating it takes well under a millisecond)."""
+background (five 4 ms World steps; the NICU world simulates them in about 0.2 ms)."""
 
-CATCH_UP_CHUNK_S = 0.02
-"""Lockstep: most seconds of owed silence simulated in one go before the pty is checked again
-(five 4 ms World steps), so a request waits for at most that much simulation."""
+CATCH_UP_CHUNK_S = 0.05
+"""Lockstep: most seconds of owed silence simulated in one go before the pty is checked again,
+so a request waits for at most that much simulation."""
 
 
 class PtyServer:
@@ -199,10 +200,10 @@ class PtyServer:
 
     def _wait_for_client(self, master: int, timeout: float) -> None:
         """Wait up to ``timeout`` s for the client's bytes (only while the backlog has room; with
-        no client, at most :data:`_REALTIME_POLL` before looking for one again)."""
+        no client, at most :data:`_NO_CLIENT_POLL` before looking for one again)."""
         assert self._input is not None
         if not self._input.connected:  # the closed pty reads as ready: look again soon
-            time.sleep(min(timeout, _REALTIME_POLL))
+            time.sleep(min(timeout, _NO_CLIENT_POLL))
         elif self._input.has_room:
             select.select([master], [], [], timeout)
         elif timeout > 0:
