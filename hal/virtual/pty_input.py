@@ -2,15 +2,21 @@
 
 The server takes what the client writes off the pty at once (up to :data:`BACKLOG_BYTES`), so a
 client's writes never wait for the simulation, and puts it on the bus as fast as the clock mode
-allows (:mod:`hal.virtual.pty_server`). A new session drops the bytes the bus has not taken
-yet: the server sees a client close the port (it keeps no descriptor of the pty's slave side
-open, so reads fail with EIO once the bytes written before the close have been read), and, with
-the pty in packet mode (``TIOCPKT``), a client flush its queues (``tcflush``; pyserial flushes
-its input on every open, so does the dynamixel_sdk's ``PortHandler``). So a client that flooded
-the port without reading and closed it leaves no backlog to the next client, as an adapter whose
-close drained its buffer. The dropped bytes are counted in :attr:`ClientInput.discarded_bytes`.
-What the old client wrote after the server last read the pty (the server reads it between
-pieces of at most a few hundred bytes) still reaches the bus after the new client's open.
+allows (:mod:`hal.virtual.pty_server`). What the bus has not taken is dropped when the session it
+belongs to is over, so a client that flooded the port without reading leaves no backlog to the
+next exchange, as an adapter whose close drained its buffer:
+
+- when a client closes the port: the server keeps no descriptor of the pty's slave side open, so
+  reads fail with EIO once the bytes written before the close have been read;
+- when a client flushes its output (``tcflush(TCOFLUSH)``), as on an adapter;
+- when a client flushes its input (pyserial on every open, the dynamixel_sdk before every
+  transaction; the pty runs in packet mode, ``TIOCPKT``, so the server sees it) for the second
+  time since the bytes came: the client has begun two new exchanges since it wrote them. The
+  bytes written since its previous flush (a SYNC_WRITE just before the next transaction, say)
+  stay.
+
+The dropped bytes are counted in :attr:`ClientInput.discarded_bytes`. What a flooding client
+wrote after the server last read the pty still reaches the bus after the next client opens.
 """
 
 from __future__ import annotations
@@ -28,7 +34,6 @@ BACKLOG_BYTES = 1 << 20
 wait, as on a full adapter."""
 
 _READ_SIZE = 1 << 16
-_FLUSHES = termios.TIOCPKT_FLUSHREAD | termios.TIOCPKT_FLUSHWRITE
 
 
 class ClientInput:
@@ -38,6 +43,7 @@ class ClientInput:
         self._fd = fd
         fcntl.ioctl(fd, termios.TIOCPKT, struct.pack("i", 1))  # flushes show as status bytes
         self._backlog = bytearray()
+        self._since_flush = 0  # bytes at the backlog's end that came after the last input flush
         self.connected = False
         """Whether a client has the pty open (as of the last :meth:`fill`)."""
         self.discarded_bytes = 0
@@ -71,13 +77,20 @@ class ClientInput:
             self.connected = True
             if chunk[0] == termios.TIOCPKT_DATA:
                 self._backlog += memoryview(chunk)[1:]
-            elif chunk[0] & _FLUSHES:
+                self._since_flush += len(chunk) - 1
+            elif chunk[0] & termios.TIOCPKT_FLUSHWRITE:
                 self._drop()
+            elif chunk[0] & termios.TIOCPKT_FLUSHREAD:
+                stale = len(self._backlog) - self._since_flush
+                self.discarded_bytes += stale
+                del self._backlog[:stale]
+                self._since_flush = 0
 
     def take(self, max_bytes: int) -> bytes:
         """Up to ``max_bytes`` of the oldest waiting bytes, removed from the backlog."""
         taken = bytes(self._backlog[:max_bytes])
         del self._backlog[:max_bytes]
+        self._since_flush = min(self._since_flush, len(self._backlog))
         return taken
 
     def _closed(self) -> None:
@@ -88,3 +101,4 @@ class ClientInput:
     def _drop(self) -> None:
         self.discarded_bytes += len(self._backlog)
         self._backlog.clear()
+        self._since_flush = 0
