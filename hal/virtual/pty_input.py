@@ -48,6 +48,8 @@ class ClientInput:
         """Whether a client has the pty open (as of the last :meth:`fill`)."""
         self.discarded_bytes = 0
         """Bytes a client wrote and closed the port on before the bus took them."""
+        self.input_flushes = 0
+        """How many times a client has flushed its input (its receive queue) so far."""
 
     @property
     def has_room(self) -> bool:
@@ -81,6 +83,7 @@ class ClientInput:
             elif chunk[0] & termios.TIOCPKT_FLUSHWRITE:
                 self._drop()
             elif chunk[0] & termios.TIOCPKT_FLUSHREAD:
+                self.input_flushes += 1
                 stale = len(self._backlog) - self._since_flush
                 self.discarded_bytes += stale
                 del self._backlog[:stale]

@@ -127,6 +127,8 @@ class PtyServer:
         self._input: ClientInput | None = None
         self.dropped_bytes = 0
         """Reply bytes the client did not read in time (the pty was full): lost, as on a wire."""
+        self.flushed_bytes = 0
+        """Lockstep: reply bytes made while the client flushed its input, so dropped by it."""
 
     @property
     def path(self) -> str:
@@ -245,6 +247,7 @@ class PtyServer:
             with self.lock:
                 client.fill()
                 data = client.take(_PIECE)
+                flushes = client.input_flushes
                 reply = b""
                 if data or owed >= CATCH_UP_TICK_S or self.bus.pending():
                     paid = min(owed, CATCH_UP_CHUNK_S)
@@ -253,6 +256,12 @@ class PtyServer:
                     if data:
                         self.bus.write(data, self._client_baudrate())
                     reply = self._run_replies()
+                client.fill()
+                if reply and client.input_flushes != flushes:
+                    # the client flushed its input while these replies were made: on the wire
+                    # (lockstep runs ahead of it) they arrived before the flush, which drops them
+                    self.flushed_bytes += len(reply)
+                    reply = b""
             self._send(master, reply)
             if data or reply:  # serving is not the client's silence
                 mark = time.monotonic()
