@@ -151,9 +151,19 @@ def test_a_flood_is_taken_at_once_and_leaves_no_backlog(served: PtyServer, kind:
     handler = _handler(robot)
     fresh = open_port(served.path, BAUD)
     start = time.monotonic()
-    try:  # the flood's last bytes, written after the server last read, may cost a PING or two
-        answered = any(handler.ping(fresh, SERVO)[1] == COMM_SUCCESS for _ in range(10))
+    try:
+        answered = any(_ping(handler, fresh) for _ in range(10))
     finally:
         fresh.closePort()
     assert answered
     assert time.monotonic() - start < 0.5
+
+
+def _ping(handler: PacketHandler, port: PortHandler) -> bool:
+    """Whether a PING of servo 11 is answered. The flood's last bytes, written after the server
+    last read the pty, may cost a PING or two: a timeout, or a stale reply on which the SDK's
+    rxPacket raises IndexError (docs/virtual-bus-pace.md, limits)."""
+    try:
+        return bool(handler.ping(port, SERVO)[1] == COMM_SUCCESS)
+    except IndexError:
+        return False
