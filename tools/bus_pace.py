@@ -1,4 +1,4 @@
-"""Benchmark: does ``nicu-arm virtual-bus`` keep the wire's pace after pauses and floods?
+"""Benchmark: whether ``nicu-arm virtual-bus`` keeps the wire's pace after pauses and floods.
 
 Starts ``nicu-arm virtual-bus --robot ROBOT [--realtime]`` in a subprocess and talks to its pty
 through the real dynamixel_sdk, as a user's program would:
@@ -35,6 +35,7 @@ from dynamixel_sdk import COMM_SUCCESS, GroupBulkRead, GroupSyncRead, PacketHand
 
 from hal.ports import open_port
 from nicu_arm.robot_config import RobotConfig, load_robot
+from tools.help_text import description
 
 
 @contextmanager
@@ -194,22 +195,45 @@ def flood(args: argparse.Namespace, robot: RobotConfig) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("test", choices=["pause", "flood", "idle"])
-    parser.add_argument("--seconds", type=float, default=20.0, help="idle: how long to watch")
-    parser.add_argument("--robot", default="nicu")
-    parser.add_argument("--realtime", action="store_true")
+    parser = argparse.ArgumentParser(description=description(__doc__))
+    parser.add_argument(
+        "test", choices=["pause", "flood", "idle"], help="what to measure (see above)"
+    )
+    parser.add_argument(
+        "--seconds", type=float, default=20.0, help="idle: seconds to watch each state (20)"
+    )
+    parser.add_argument("--robot", default="nicu", help="the robot to serve (default nicu)")
+    parser.add_argument(
+        "--realtime", action="store_true", help="serve with --realtime (default: lockstep)"
+    )
     parser.add_argument(
         "--physics",
         choices=["pybullet", "kinematic"],
         default="pybullet",
         help="kinematic: a World that costs nothing, for the machine's own latency",
     )
-    parser.add_argument("--pauses", type=float, nargs="+", default=[0.0, 1.0, 5.0])
-    parser.add_argument("--trials", type=int, default=3, help="pauses of each length")
-    parser.add_argument("--read-bytes", type=int, default=50)
-    parser.add_argument("--requests", type=int, default=6000)
-    parser.add_argument("--kind", choices=["read", "sync_read", "bulk_read"], default="read")
+    parser.add_argument(
+        "--pauses",
+        type=float,
+        nargs="+",
+        default=[0.0, 1.0, 5.0],
+        help="pause: seconds of silence before each PING (default 0 1 5)",
+    )
+    parser.add_argument(
+        "--trials", type=int, default=3, help="pause: pauses of each length (default 3)"
+    )
+    parser.add_argument(
+        "--read-bytes", type=int, default=50, help="bytes of each READ (default 50)"
+    )
+    parser.add_argument(
+        "--requests", type=int, default=6000, help="flood: requests written (default 6,000)"
+    )
+    parser.add_argument(
+        "--kind",
+        choices=["read", "sync_read", "bulk_read"],
+        default="read",
+        help="flood: READ of servo 11, or a group read of every servo (default read)",
+    )
     args = parser.parse_args(argv)
     robot = load_robot(args.robot)
     if args.kind == "sync_read" and robot.bus.protocol == 1.0:

@@ -44,6 +44,7 @@ from dynamixel_sdk import (
 from hal.ports import open_port
 from nicu_arm.robot_config import RobotConfig, load_robot
 from tools.bus_pace import served
+from tools.help_text import description
 
 _LED = {1.0: 25, 2.0: 65}  # LED address by protocol (MX 1.0, MX and X 2.0)
 
@@ -218,12 +219,18 @@ def soak(args: argparse.Namespace) -> dict[str, object]:
 
 
 def main(argv: list[str] | None = None, out: Callable[[str], None] = print) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--robot", default="nicu")
-    parser.add_argument("--realtime", action="store_true")
-    parser.add_argument("--minutes", type=float, default=10.0)
-    parser.add_argument("--max-pause", type=float, default=60.0, help="seconds")
-    parser.add_argument("--seed", type=int, default=0)
+    parser = argparse.ArgumentParser(description=description(__doc__))
+    parser.add_argument("--robot", default="nicu", help="the robot to serve (default nicu)")
+    parser.add_argument(
+        "--realtime", action="store_true", help="serve with --realtime (default: lockstep)"
+    )
+    parser.add_argument("--minutes", type=float, default=10.0, help="how long to soak (default 10)")
+    parser.add_argument(
+        "--max-pause", type=float, default=60.0, help="longest pause, seconds (default 60)"
+    )
+    parser.add_argument(
+        "--seed", type=int, default=0, help="seed of the phases and transactions (default 0)"
+    )
     args = parser.parse_args(argv)
     report = soak(args)
     out(json.dumps(report, indent=2))
