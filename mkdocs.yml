@@ -39,7 +39,7 @@ nav:
   - Robots: robots.md
   - The simulator: simulator.md
   - The simulated servo: simulator-servo-model.md
-  # merged from another branch: virtual-bus-pace.md goes here
+  - The virtual bus at the wire's pace: virtual-bus-pace.md
   - Protocol 2.0: protocol-2.md
   - The camera: camera.md
   - Sweeps and clusters: sweeps.md
