@@ -7,8 +7,12 @@ code that finds the real arm finds this one. Their shafts are moved either by th
 the MX motor) or by speed-limited kinematic joints (:func:`build_kinematic_bus`, no dynamics,
 starts in microseconds; enough for scanning and protocol tests).
 
-In both, each joint starts at URDF zero: its servo reads the config's ``sim_mounting_offset``
-tick there, which only calibration may discover. A joint with an ``actuator`` in the config is
+In both, each joint is placed at URDF zero, where its servo reads the config's
+``sim_mounting_offset`` tick, which only calibration may discover. The PyBullet world then lets
+the limp arm come to rest under gravity before the servos power on
+(:meth:`~nicu_arm.simulator.world.PyBulletWorld.settle`), so the first Present Position a client
+reads is where the arm lies, and stays there (an arm that does not rest at URDF zero, the OMX's,
+has fallen to where it rests). A joint with an ``actuator`` in the config is
 moved by that drive's stall torque and no-load speed behind the model's registers
 (:attr:`~nicu_arm.robot_config.JointConfig.physics`).
 """
@@ -218,6 +222,7 @@ def _pybullet_hardware(
             )
             for config, figures, motor in zip(robot.joints, physics, motors, strict=True)
         ]
+        world.settle()  # before the servos power on: their Goal Position is where they rest
         bus = VirtualBus(_servos(robot, joints, physics), world=world)
         bus.set_supply_voltage(volts)
     except BaseException:

@@ -41,8 +41,11 @@ last step, ``getJointState(...)[3]``).
 
 from __future__ import annotations
 
+import logging
+import math
 import os
 import time
+from collections import deque
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from types import TracebackType
@@ -62,8 +65,13 @@ __all__ = [
     "DEFAULT_SOLVER_ITERATIONS",
     "DEFAULT_TIME_STEP",
     "HOLD_TORQUE_NM",
+    "REST_LIMIT_S",
+    "REST_TOLERANCE_RAD",
+    "REST_WINDOW_S",
     "PyBulletWorld",
 ]
+
+_log = logging.getLogger(__name__)
 
 DEFAULT_TIME_STEP = 4e-3
 """Physics time step in seconds (250 Hz): the MX-64's error closes in one step at P = 32."""
@@ -74,6 +82,23 @@ DEFAULT_SOLVER_ITERATIONS = 20
 
 HOLD_TORQUE_NM = 50.0
 """Torque (N*m) of the motor that holds a URDF joint without a servo."""
+
+REST_WINDOW_S = 0.5
+"""Simulated seconds over which no joint may have moved through more than
+:data:`REST_TOLERANCE_RAD` for :meth:`PyBulletWorld.settle` to call the world at rest. A window,
+not a speed: on the limp ideal motor the OMX's wrist creeps down at 0.02 rad/s while PyBullet
+reports no speed, and its shoulder resting on its stop reads up to 0.05 rad/s while it stays
+within a tick."""
+
+REST_TOLERANCE_RAD = 2 * math.pi / 4096
+"""The largest range (rad) any joint of a world at rest moves through in :data:`REST_WINDOW_S`:
+one tick of a 4096-tick servo (the limp ideal OMX's shoulder chatters through 0.85 of a tick
+against its stop for as long as it is left there)."""
+
+REST_LIMIT_S = 60.0
+"""The most simulated time (s) :meth:`PyBulletWorld.settle` steps the world for. The slowest
+shipped robot, the OMX on the ideal motor, comes to rest in 23 s (its limp wrist creeps down to
+its stop); on the DC motor in 1.2 s."""
 
 
 _NS_PER_S = 1_000_000_000
@@ -215,20 +240,73 @@ class PyBulletWorld:
         self._pending_ns += round(seconds * _NS_PER_S)
         steps, self._pending_ns = divmod(self._pending_ns, self._step_ns)
         if steps:
-            cid = self.client_id
-            step = p.stepSimulation
-            with_play = self._with_play
-            motors = self._motors
-            for _ in range(steps):
-                if motors:
-                    self._drive_motors()
-                step(physicsClientId=cid)
-                for joint in with_play:  # the play is taken up as the load turns, step by step
-                    joint.take_up_play()
-            self._steps += steps
-            self.revision += 1
+            self._step(steps)
         if self.realtime:
             self._pace()
+
+    def _step(self, steps: int) -> None:
+        """Step PyBullet ``steps`` times, the motors driven before each step."""
+        cid = self.client_id
+        step = p.stepSimulation
+        with_play = self._with_play
+        motors = self._motors
+        for _ in range(steps):
+            if motors:
+                self._drive_motors()
+            step(physicsClientId=cid)
+            for joint in with_play:  # the play is taken up as the load turns, step by step
+                joint.take_up_play()
+        self._steps += steps
+        self.revision += 1
+
+    def settle(
+        self,
+        *,
+        window: float = REST_WINDOW_S,
+        tolerance: float = REST_TOLERANCE_RAD,
+        limit: float = REST_LIMIT_S,
+    ) -> float:
+        """Let the world come to rest as it is, then start its clock (:attr:`time`) at 0.
+
+        Steps the world with the drives in force (at power-on every servo is limp) until no
+        movable joint has moved through a range of more than ``tolerance`` (rad or m) in the
+        last ``window`` seconds, or for at most ``limit`` seconds; a world still moving then is
+        logged as a warning naming the joint that moved most. Returns the simulated seconds
+        stepped. Not paced to the wall clock. The simulator calls it when it builds a robot,
+        before any servo answers, so a client never sees the limp arm collapse from its URDF
+        pose: a real arm at power-on rests where it lies.
+        """
+        steps_per_window = max(1, round(window / self.time_step))
+        most = max(steps_per_window, round(limit / self.time_step))
+        indices = self._movable_indices
+        cid, body = self.client_id, self.body_id
+        history: deque[list[float]] = deque(maxlen=steps_per_window + 1)
+        history.append([s[0] for s in p.getJointStates(body, indices, physicsClientId=cid)])
+        taken = 0
+        while taken < most:
+            self._step(1)
+            taken += 1
+            history.append([s[0] for s in p.getJointStates(body, indices, physicsClientId=cid)])
+            ends_agree = len(history) == history.maxlen and all(
+                abs(b - a) <= tolerance for a, b in zip(history[0], history[-1], strict=True)
+            )  # then check the whole window: a swing may have come back
+            if ends_agree and not np.any(np.ptp(np.array(history), axis=0) > tolerance):
+                break
+        else:
+            moved = np.ptp(np.array(history), axis=0)
+            worst = int(np.argmax(moved))
+            _log.warning(
+                "%s: not at rest after %.1f s of simulated time: joint %s still moved %.4f "
+                "over the last %.2f s",
+                self.urdf_path.name,
+                taken * self.time_step,
+                self._info_by_index[indices[worst]].name,
+                float(moved[worst]),
+                window,
+            )
+        self._steps = 0
+        self._pending_ns = 0
+        return taken * self.time_step
 
     def _drive_motors(self) -> None:
         """Set the DC motors' torques and friction budgets for the next step (see
