@@ -10,7 +10,9 @@ Actuators", ICRA 2025, arXiv 2410.08650 (Rhoban/bam, Apache-2.0). The numbers ar
   voltage, the scale of Torque Limit, Present Load and the speed caps;
 - :func:`friction_budget`: BAM's friction budget (models m1..m6), the largest torque the gearbox
   opposes to motion; the simulator applies it as a clip of the stopping torque
-  (:class:`~nicu_arm.simulator.motor.DCMotorJoint`).
+  (:class:`~nicu_arm.simulator.motor.DCMotorJoint`);
+- :func:`resting_errors`: the position errors at which the P loop and that friction hold a joint
+  at rest under a load, the band a commanded angle is reached within.
 
 The firmware's own law (duty from the position error) is the emulator's:
 :func:`hal.virtual.position_law.position_duty`. Units: N*m, rad/s, V, A at the output shaft.
@@ -35,6 +37,7 @@ __all__ = [
     "dc_physics",
     "dc_servo",
     "friction_budget",
+    "resting_errors",
 ]
 
 RATED_VOLTAGE_V = 12.0
@@ -162,3 +165,52 @@ def budget_of(friction: Friction) -> Budget:
         return budget
 
     return directional
+
+
+def resting_errors(
+    servo: DCServo, p_gain: int, external: float, duty_cap: float | None = None
+) -> tuple[float, float]:
+    """The position errors (setpoint - angle, shaft rad) at which a joint can rest: the interval
+    ``(low, high)`` of errors ``e`` for which the P loop's torque
+    ``tau_m = kt/R * V * clip(error_gain * P * e, +-duty_cap)`` and the ``external`` torque (N*m,
+    the load on the shaft, e.g. its share of gravity) leave a net torque the gearbox friction at
+    rest holds, ``|tau_m + external| <= budget(tau_m, external, 0)`` (:func:`friction_budget`).
+
+    Without friction the joint would rest at ``-external / k``, the static sag of the loop's
+    stiffness ``k = kt/R * V * error_gain * P`` (N*m/rad); the friction widens that to a band,
+    and where in it a joint stops depends on how it got there. ``duty_cap`` is the largest duty
+    (default the law's, Torque Limit 100 %). Raises ValueError when the loop cannot hold the load.
+    """
+    if p_gain <= 0:
+        raise ValueError(f"a P gain of {p_gain} holds nothing")
+    motor, law = servo.motor, servo.law
+    cap = law.max_duty if duty_cap is None else duty_cap
+    per_volt = motor.kt_nm_per_a / motor.resistance_ohm * servo.supply_voltage_v
+    gain = law.error_gain * p_gain
+    budget = budget_of(motor.friction)
+
+    def motor_torque(error: float) -> float:
+        return per_volt * min(cap, max(-cap, gain * error))
+
+    def holds(error: float) -> bool:
+        torque = motor_torque(error)
+        return abs(torque + external) <= budget(torque, external, 0.0)
+
+    frictionless = -external / (per_volt * gain)
+    if not holds(frictionless):
+        raise ValueError(
+            f"the loop cannot hold {external:+.3f} N*m: its torque is capped at "
+            f"{per_volt * cap:.3f} N*m"
+        )
+    full = cap / gain  # the error of full duty: beyond it the torque no longer grows
+    edges = []
+    for outward in (-1.0, 1.0):
+        inside, beyond = frictionless, frictionless + outward * 2 * full
+        if holds(beyond):  # saturated: the band reaches past full duty
+            edges.append(beyond)
+            continue
+        for _ in range(60):
+            middle = (inside + beyond) / 2
+            inside, beyond = (middle, beyond) if holds(middle) else (inside, middle)
+        edges.append(inside)
+    return edges[0], edges[1]

@@ -105,7 +105,7 @@ from hal.quiet_output import quiet_output
 from hal.units import rpm_to_rad_s, ticks_to_radians
 from hal.virtual.joint_model import DriveCommand, ShaftState
 from hal.virtual.position_law import PositionLoop
-from nicu_arm.simulator.dc_motor import DCServo, budget_of
+from nicu_arm.simulator.dc_motor import DCServo, budget_of, resting_errors
 
 with quiet_output():  # its build banner
     import pybullet as p
@@ -387,6 +387,7 @@ class DCMotorJoint(PyBulletJoint):
         self._loop = PositionLoop(servo.law, physics.stall_torque_nm, no_load_speed)
         self._duty = 0.0
         self._torque = 0.0  # the motor's torque in the last step, shaft frame, N*m
+        self._external = 0.0  # the external torque on the joint in the last step, shaft frame
         self._budget = budget_of(servo.motor.friction)
         # kt / R * (V - kt w) as (volts_gain * duty - brake * w): bound once, used every step
         kt, resistance = servo.motor.kt_nm_per_a, servo.motor.resistance_ohm
@@ -404,6 +405,20 @@ class DCMotorJoint(PyBulletJoint):
         """The winding current (A) in the last physics step."""
         return self._torque / self.servo.motor.kt_nm_per_a
 
+    @property
+    def external_torque(self) -> float:
+        """The external torque (N*m, shaft frame) on the joint in the last physics step: its share
+        of gravity and of the velocity terms."""
+        return self._external
+
+    def resting_errors(self) -> tuple[float, float]:
+        """The position errors (goal - angle, shaft rad) at which this joint can rest under the
+        external torque it last felt, with the drive in force
+        (:func:`~nicu_arm.simulator.dc_motor.resting_errors`): where the position loop and the
+        gearbox friction may leave a commanded angle."""
+        drive = self._drive
+        return resting_errors(self.servo, drive.p_gain, self._external, self._loop.cap(drive))
+
     def command(self, drive: DriveCommand) -> None:
         self._drive = drive  # the motor reads it at every physics step
 
@@ -419,7 +434,8 @@ class DCMotorJoint(PyBulletJoint):
         if duty or (drive.torque_enabled and drive.max_torque > 0):  # else the bridge is open
             torque = self._volts_gain * duty - self._brake * velocity
         self._torque = torque
-        return direction * torque, self._budget(torque, direction * external, velocity)
+        external = self._external = direction * external
+        return direction * torque, self._budget(torque, external, velocity)
 
     def _measure(self) -> ShaftState:
         q, dq, _ = self._world.joint_state(self._info.index)

@@ -15,6 +15,8 @@ from nicu_arm.backends import Session, open_session
 from nicu_arm.errors import CollisionError, OperatingModeError, SafetyLimitError
 from nicu_arm.robot_config import RobotConfig, load_robot
 from nicu_arm.sensors.kinematic import KinematicHandSensor
+from nicu_arm.simulator.spec import SERVOS, Servo
+from tests.support.resting import commanded_tolerance
 
 TICK = 2 * math.pi / 4096
 
@@ -26,11 +28,17 @@ def nicu(request: pytest.FixtureRequest) -> RobotConfig:
 
 
 @pytest.fixture
+def servo() -> Servo:
+    """The simulator's motor (the default; tests that depend on it run on both)."""
+    return SERVOS[0]
+
+
+@pytest.fixture
 def session(
-    nicu: RobotConfig, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    nicu: RobotConfig, servo: Servo, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> Iterator[Session]:
     monkeypatch.setenv("NICU_ARM_HOME", str(tmp_path))
-    with open_session(nicu, f"sim:{nicu.name}") as opened:
+    with open_session(nicu, f"sim:{nicu.name}?servo={servo}") as opened:
         yield opened
 
 
@@ -38,9 +46,14 @@ def home(robot: RobotConfig) -> np.ndarray:
     return np.array([robot.home[j.name] for j in robot.joints])
 
 
+@pytest.mark.parametrize("servo", SERVOS)
 def test_first_sim_session_calibrates_and_recovers_the_hidden_offsets(
     session: Session, nicu: RobotConfig, tmp_path: Path
 ) -> None:
+    """Offsets recovered exactly; a commanded angle then equals the world's at rest within a
+    tick on the ideal motor, within the band its load lets the DC motor rest in (a move ends when
+    no servo reads Moving, which on the DC motor may leave a joint creeping below the Moving
+    flag's 0.05 rad/s for a while: the world is read after it has come to rest)."""
     assert session.calibration_file == tmp_path / "calibration" / f"{nicu.name}-sim.yaml"
     assert session.calibration_file.is_file()
     for joint in nicu.joints:
@@ -54,8 +67,10 @@ def test_first_sim_session_calibrates_and_recovers_the_hidden_offsets(
             session.arm.move(target)
         except CollisionError:
             continue
+        session.simulator.bus.wait(1.0)
         for joint, angle in zip(nicu.joints, target, strict=True):
-            assert abs(world.joint_angle(joint.urdf_joint) - angle) <= TICK, joint.name
+            tolerance = commanded_tolerance(world.joints[joint.urdf_joint])
+            assert abs(world.joint_angle(joint.urdf_joint) - angle) <= tolerance, joint.name
 
 
 def test_move_reports_the_hand_and_matches_kinematics(session: Session, nicu: RobotConfig) -> None:
@@ -79,12 +94,15 @@ def test_out_of_range_user_target_is_rejected_and_nothing_moves(
     assert np.allclose(session.arm.read_joints(), before, atol=2 * TICK)
 
 
+@pytest.mark.parametrize("servo", SERVOS)
 def test_exploration_target_is_saturated_with_a_flag(session: Session, nicu: RobotConfig) -> None:
     target = home(nicu)
     target[3] = math.radians(-200)
     result = session.arm.move(target, limits="saturate")
     assert result.saturated.tolist() == [False, False, False, True, False, False]
-    assert result.joints[3] == pytest.approx(session.arm.policy.limits[3, 0], abs=2 * TICK)
+    elbow = session.simulator.pybullet_world().joints[nicu.joints[3].urdf_joint]
+    tolerance = commanded_tolerance(elbow, ticks=2)
+    assert result.joints[3] == pytest.approx(session.arm.policy.limits[3, 0], abs=tolerance)
 
 
 def test_collision_check_rejects_the_arm_inside_the_chest(session: Session) -> None:
@@ -141,16 +159,20 @@ def test_a_protocol_2_servo_outside_position_mode_is_refused(
         )
 
 
+@pytest.mark.parametrize("servo", SERVOS)
 def test_the_arm_moves_with_fast_sync_reads_when_the_config_asks(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    servo: Servo, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     monkeypatch.setenv("NICU_ARM_HOME", str(tmp_path))
     robot = load_robot("omx")
     robot = dataclasses.replace(robot, bus=dataclasses.replace(robot.bus, fast_sync_read=True))
-    with open_session(robot, "sim:omx") as opened:
+    with open_session(robot, f"sim:omx?servo={servo}") as opened:
         assert opened.arm.bus.fast_sync_read
         result = opened.arm.move(home(robot))
-        assert np.all(np.abs(result.joints - home(robot)) < 3 * TICK)
+        world = opened.simulator.pybullet_world()
+        for joint, angle, goal in zip(robot.joints, result.joints, home(robot), strict=True):
+            tolerance = commanded_tolerance(world.joints[joint.urdf_joint], ticks=2)
+            assert abs(angle - goal) <= tolerance, joint.name
 
 
 def test_waits_that_only_move_the_clock_change_nothing(

@@ -16,9 +16,10 @@ from hal.units import radians_to_ticks
 from hal.virtual.port import open_virtual_port
 from nicu_arm.cli import EXIT_USAGE, main
 from nicu_arm.robot_config import RobotConfig, load_robot
-from nicu_arm.simulator.dc_motor import dc_physics, dc_servo, friction_budget
+from nicu_arm.simulator.dc_motor import dc_physics, dc_servo, friction_budget, resting_errors
 from nicu_arm.simulator.hardware import VirtualHardware, build_virtual_hardware
-from nicu_arm.simulator.spec import Servo
+from nicu_arm.simulator.motor import DCMotorJoint
+from nicu_arm.simulator.spec import SERVOS, Servo
 
 MASS, LENGTH, GRAVITY = 0.567, 0.105, 9.81
 MX64 = control_table("MX-64")
@@ -145,7 +146,7 @@ def test_the_supply_voltage_is_read_and_drives_the_motor() -> None:
     [
         (["scan", "--port", "sim:pendulum-mx64?voltage=20"], "outside the MX-64's rated 10-14.8 V"),
         (["scan", "--port", "sim:pendulum-mx64?voltage=twelve"], "expected volts"),
-        (["scan", "--port", "sim:pendulum-mx64?servo=perfect"], "expected one of ideal, dc"),
+        (["scan", "--port", "sim:pendulum-mx64?servo=perfect"], f"one of {', '.join(SERVOS)}"),
         (["scan", "--port", "sim:nicu?servo=dc&gap=backlash=0.3"], "models no backlash"),
         (["virtual-bus", "--port", "sim:nicu", "--servo", "dc"], "not both"),
         (["virtual-bus", "--voltage", "-3"], "--voltage must be"),
@@ -207,3 +208,21 @@ def test_present_pwm_reads_the_duty_of_the_position_law() -> None:
     duty = motor_model(joint.model).firmware.error_gain * p_gain * 8 / 128 * error
     assert pwm != 0
     assert pwm == pytest.approx(885 * duty, abs=6)  # a tick of error is 2.6 PWM units
+
+
+def test_the_resting_band_holds_the_measured_sag_and_ends_at_the_static_prediction() -> None:
+    """The pendulum held out horizontally: the band of errors it can rest at runs from below the
+    frictionless sag to the static sag (its upper edge), and the measured hold lies inside."""
+    with _bench() as (hardware, bus):
+        sag = _raise_and_hold(hardware, bus, math.pi / 2)
+        joint = hardware.pybullet_world().joints["shaft"]
+        assert isinstance(joint, DCMotorJoint)
+        low, high = joint.resting_errors()
+    weight = MASS * GRAVITY * LENGTH  # pulling the arm back down, against the error
+    servo = joint.servo
+    frictionless = weight / (servo.motor.torque(0.158 * 32 * 12.0, 0.0))
+    assert low < frictionless < high
+    assert high == pytest.approx(_static_sag(12.0), rel=0.01)
+    assert low <= sag <= high
+    with pytest.raises(ValueError, match="cannot hold"):
+        resting_errors(servo, 32, -20.0)  # beyond the 8 N*m it stalls at

@@ -13,6 +13,7 @@ from hal.virtual.port import open_virtual_port
 from nicu_arm.robot_config import load_robot
 from nicu_arm.simulator.hardware import build_virtual_hardware
 from nicu_arm.simulator.spec import SERVOS, Servo
+from tests.support.resting import TICK, commanded_tolerance
 
 
 @pytest.mark.parametrize("servo", SERVOS)
@@ -42,12 +43,15 @@ def test_pushing_into_the_stop_reads_full_load_then_trips_overload(servo: Servo)
         assert int.from_bytes(status.data, "little") == 0  # the Shutdown mask cut the torque
 
 
-def test_a_goal_inside_the_range_is_reached_without_load() -> None:
+@pytest.mark.parametrize("servo", SERVOS)
+def test_a_goal_inside_the_range_is_reached_without_load(servo: Servo) -> None:
+    """Reached within 2 ticks on the ideal motor; on the DC motor within the band its load lets
+    it rest in (the position loop's sag and the gearbox friction)."""
     robot = load_robot("nicu")
     joint = robot.joint("elbow")
     table = control_table(joint.model)
     elbow = joint.servo_id
-    with build_virtual_hardware(robot) as hardware:
+    with build_virtual_hardware(robot, servo=servo) as hardware:
         bus = Bus(open_virtual_port(hardware.bus, robot.bus.baudrate), robot.bus.baudrate)
         lower, _ = hardware.pybullet_world().joint_limits(joint.urdf_joint)
         inside = joint.sim_mounting_offset + radians_to_ticks(joint.direction * lower / 2, 4096)
@@ -60,6 +64,8 @@ def test_a_goal_inside_the_range_is_reached_without_load() -> None:
         bus.write(elbow, table, "goal_position", inside)
         bus.write(elbow, table, "torque_enable", 1)
         hardware.bus.wait(2.0)
-        assert abs(bus.read(elbow, table, "present_position") - inside) <= 2
+        shaft = hardware.pybullet_world().joints[joint.urdf_joint]
+        tolerance = commanded_tolerance(shaft, ticks=2) / TICK
+        assert abs(bus.read(elbow, table, "present_position") - inside) <= tolerance
         assert bus.read(elbow, table, "present_load") & 0x3FF < 900  # gravity only, no stall
         assert bus.read(elbow, table, "torque_limit") > 0

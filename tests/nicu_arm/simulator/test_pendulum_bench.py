@@ -11,7 +11,7 @@ from hal.errors import ConfigError
 from hal.ports import parse_port
 from nicu_arm.cli import EXIT_USAGE, main
 from nicu_arm.simulator.hardware import open_simulator
-from nicu_arm.simulator.spec import SimSpec
+from nicu_arm.simulator.spec import SERVOS, SimSpec
 from nicu_arm.simulator.world_urdf import HandLoad, parse_hand_load
 
 GRAVITY = 9.81
@@ -71,4 +71,4 @@ def test_an_unknown_servo_is_a_usage_error_naming_the_valid_ones(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
     assert main(["scan", "--port", "sim:pendulum-mx64?servo=perfect"]) == EXIT_USAGE
-    assert "servo: expected one of ideal" in capsys.readouterr().err
+    assert f"servo: expected one of {', '.join(SERVOS)}" in capsys.readouterr().err

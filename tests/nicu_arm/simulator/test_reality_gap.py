@@ -66,12 +66,13 @@ def test_links_and_offsets_move_the_hand_by_about_their_size(tmp_path: Path) -> 
 
 def test_backlash_puts_the_true_hand_off_what_the_joints_say() -> None:
     """With play at every joint only, the servos reach their goals while the true hand rests
-    on the side gravity pushes it to: off the forward kinematics by about the play's size."""
+    on the side gravity pushes it to: off the forward kinematics by about the play's size. The
+    play is the ideal motor's (the DC motor models none)."""
     robot = load_robot("nicu")
     kinematics = Kinematics.from_robot(robot)
     offsets_mm = []
     for spec in ("seed=1", "backlash=1,seed=1"):
-        with open_session(robot, f"sim:nicu?gap={spec}") as session:
+        with open_session(robot, f"sim:nicu?servo=ideal&gap={spec}") as session:
             arm = session.arm
             arm.move(arm.with_learned(np.radians([10.0, -40.0, -30.0, -60.0])))
             joints = arm.read_joints()[arm.learned_columns]
