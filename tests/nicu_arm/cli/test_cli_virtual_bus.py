@@ -7,6 +7,7 @@ import signal
 import stat
 import subprocess
 import sys
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -53,9 +54,11 @@ def test_device_path_first_then_serves_until_sigterm(
         table = control_table(robot.joints[0].model)
         bus.write(11, table, "torque_enable", 1)
         assert bus.read(11, table, "torque_enable") == 1
-        # the limp arm rests near URDF zero, where the servo reads its mounting offset
+        # the limp arm came to rest where it lies before the first byte (NICU hangs at URDF
+        # zero, the OMX has fallen onto its stops): it stays there
         resting = bus.read(12, table, "present_position")
-        assert abs(resting - robot.joints[1].sim_mounting_offset) < 40
+        time.sleep(0.3)
+        assert abs(bus.read(12, table, "present_position") - resting) <= 1
     process.send_signal(signal.SIGTERM)
     assert process.wait(timeout=20) == 0
 
