@@ -121,8 +121,10 @@ def bench(moves: int, targets: int) -> dict[str, dict[str, Any]]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    first_paragraph = (__doc__ or "").strip().split("\n\n")[0]
     parser = argparse.ArgumentParser(
-        prog="python -m tools.bench_rest", description=__doc__.split("\n\n")[0]
+        prog="python -m tools.bench_rest",
+        description=" ".join(first_paragraph.split()).replace("``", "`"),
     )
     parser.add_argument("--moves", type=int, default=200, help="steps from home (default 200)")
     parser.add_argument("--targets", type=int, default=100, help="targets reached twice (100)")
