@@ -43,6 +43,7 @@ from nicu_arm.kinematics import HandKinematics
 from nicu_arm.robot_config import JointConfig, RobotConfig, load_robot
 from nicu_arm.simulator.dc_motor import DCServo, dc_physics, dc_servo
 from nicu_arm.simulator.reality_gap import RealityGap, parse_reality_gap
+from nicu_arm.simulator.rest import settle
 from nicu_arm.simulator.spec import SERVOS, Physics, Servo, SimSpec
 from nicu_arm.simulator.world import PyBulletWorld
 from nicu_arm.simulator.world_urdf import HandLoad, write_world_urdf
@@ -222,7 +223,7 @@ def _pybullet_hardware(
             )
             for config, figures, motor in zip(robot.joints, physics, motors, strict=True)
         ]
-        world.settle()  # before the servos power on: their Goal Position is where they rest
+        settle(world)  # before the servos power on: their Goal Position is where they rest
         bus = VirtualBus(_servos(robot, joints, physics), world=world)
         bus.set_supply_voltage(volts)
     except BaseException:

@@ -42,10 +42,8 @@ last step, ``getJointState(...)[3]``).
 from __future__ import annotations
 
 import logging
-import math
 import os
 import time
-from collections import deque
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from types import TracebackType
@@ -57,6 +55,7 @@ from hal.errors import NotConnectedError
 from hal.quiet_output import quiet_output
 from nicu_arm.simulator.dc_motor import DCServo
 from nicu_arm.simulator.motor import DCMotorJoint, JointInfo, PyBulletJoint
+from nicu_arm.simulator.motor_group import DCMotorGroup
 
 with quiet_output():  # its build banner
     import pybullet as p
@@ -65,9 +64,6 @@ __all__ = [
     "DEFAULT_SOLVER_ITERATIONS",
     "DEFAULT_TIME_STEP",
     "HOLD_TORQUE_NM",
-    "REST_LIMIT_S",
-    "REST_TOLERANCE_RAD",
-    "REST_WINDOW_S",
     "PyBulletWorld",
 ]
 
@@ -82,24 +78,6 @@ DEFAULT_SOLVER_ITERATIONS = 20
 
 HOLD_TORQUE_NM = 50.0
 """Torque (N*m) of the motor that holds a URDF joint without a servo."""
-
-REST_WINDOW_S = 0.5
-"""Simulated seconds over which no joint may have moved through more than
-:data:`REST_TOLERANCE_RAD` for :meth:`PyBulletWorld.settle` to call the world at rest. A window,
-not a speed: on the limp ideal motor the OMX's wrist creeps down at 0.02 rad/s while PyBullet
-reports no speed, and its shoulder resting on its stop reads up to 0.05 rad/s while it stays
-within a tick."""
-
-REST_TOLERANCE_RAD = 2 * math.pi / 4096
-"""The largest range (rad) any joint of a world at rest moves through in :data:`REST_WINDOW_S`:
-one tick of a 4096-tick servo (the limp ideal OMX's shoulder chatters through 0.85 of a tick
-against its stop for as long as it is left there)."""
-
-REST_LIMIT_S = 60.0
-"""The most simulated time (s) :meth:`PyBulletWorld.settle` steps the world for. The slowest
-shipped robot, the OMX on the ideal motor, comes to rest in 23 s (its limp wrist creeps down to
-its stop); on the DC motor in 1.2 s."""
-
 
 _NS_PER_S = 1_000_000_000
 _MOVABLE = (p.JOINT_REVOLUTE, p.JOINT_PRISMATIC)
@@ -152,9 +130,6 @@ class PyBulletWorld:
         :class:`~hal.virtual.bus.VirtualBus` whose clock runs ahead lazily sets it to catch up."""
         self._joints: dict[str, PyBulletJoint] = {}
         self._with_play: list[PyBulletJoint] = []  # servo joints with backlash
-        self._motors: list[DCMotorJoint] = []  # servo joints turned by DC motors
-        self._motor_slots: list[int] = []  # each motor's place among the movable joints
-        self._motor_indices: list[int] = []  # and its PyBullet joint index
         self._held: dict[int, float] = {}
         self.client_id: int = p.connect(p.GUI if gui else p.DIRECT)
         if self.client_id < 0:
@@ -206,7 +181,7 @@ class PyBulletWorld:
                 self._held[index] = 0.0
                 self._hold(index)
         self._movable_indices = [info.index for info in self._info.values() if info.movable]
-        self._zero_accelerations = [0.0] * len(self._movable_indices)
+        self._motors = DCMotorGroup(self.client_id, self.body_id, self._movable_indices)
         self._ignore_welded_pairs()
 
     def _ignore_welded_pairs(self) -> None:
@@ -249,93 +224,36 @@ class PyBulletWorld:
         cid = self.client_id
         step = p.stepSimulation
         with_play = self._with_play
-        motors = self._motors
+        motors = self._motors if self._motors.joints else None
         for _ in range(steps):
-            if motors:
-                self._drive_motors()
+            if motors is not None:
+                motors.drive(self.time_step)
             step(physicsClientId=cid)
             for joint in with_play:  # the play is taken up as the load turns, step by step
                 joint.take_up_play()
         self._steps += steps
         self.revision += 1
 
-    def settle(
-        self,
-        *,
-        window: float = REST_WINDOW_S,
-        tolerance: float = REST_TOLERANCE_RAD,
-        limit: float = REST_LIMIT_S,
-    ) -> float:
-        """Let the world come to rest as it is, then start its clock (:attr:`time`) at 0.
+    def step_unpaced(self, steps: int) -> None:
+        """Step PyBullet ``steps`` times at once, not paced to the wall clock (for
+        :func:`~nicu_arm.simulator.rest.settle`, before the clock starts)."""
+        self._step(steps)
 
-        Steps the world with the drives in force (at power-on every servo is limp) until no
-        movable joint has moved through a range of more than ``tolerance`` (rad or m) in the
-        last ``window`` seconds, or for at most ``limit`` seconds; a world still moving then is
-        logged as a warning naming the joint that moved most. Returns the simulated seconds
-        stepped. Not paced to the wall clock. The simulator calls it when it builds a robot,
-        before any servo answers, so a client never sees the limp arm collapse from its URDF
-        pose: a real arm at power-on rests where it lies.
-        """
-        steps_per_window = max(1, round(window / self.time_step))
-        most = max(steps_per_window, round(limit / self.time_step))
-        indices = self._movable_indices
-        cid, body = self.client_id, self.body_id
-        history: deque[list[float]] = deque(maxlen=steps_per_window + 1)
-        history.append([s[0] for s in p.getJointStates(body, indices, physicsClientId=cid)])
-        taken = 0
-        while taken < most:
-            self._step(1)
-            taken += 1
-            history.append([s[0] for s in p.getJointStates(body, indices, physicsClientId=cid)])
-            ends_agree = len(history) == history.maxlen and all(
-                abs(b - a) <= tolerance for a, b in zip(history[0], history[-1], strict=True)
-            )  # then check the whole window: a swing may have come back
-            if ends_agree and not np.any(np.ptp(np.array(history), axis=0) > tolerance):
-                break
-        else:
-            moved = np.ptp(np.array(history), axis=0)
-            worst = int(np.argmax(moved))
-            _log.warning(
-                "%s: not at rest after %.1f s of simulated time: joint %s still moved %.4f "
-                "over the last %.2f s",
-                self.urdf_path.name,
-                taken * self.time_step,
-                self._info_by_index[indices[worst]].name,
-                float(moved[worst]),
-                window,
-            )
+    def movable_joint_angles(self) -> list[float]:
+        """The angles (rad or m) of the world's movable URDF joints, in PyBullet's order."""
+        states = p.getJointStates(
+            self.body_id, self._movable_indices, physicsClientId=self.client_id
+        )
+        return [s[0] for s in states]
+
+    def movable_joint_names(self) -> list[str]:
+        """The names of the world's movable URDF joints, in PyBullet's order."""
+        return [self._info_by_index[index].name for index in self._movable_indices]
+
+    def restart_clock(self) -> None:
+        """Start :attr:`time` again at 0, with no time pending."""
         self._steps = 0
         self._pending_ns = 0
-        return taken * self.time_step
-
-    def _drive_motors(self) -> None:
-        """Set the DC motors' torques and friction budgets for the next step (see
-        :class:`~nicu_arm.simulator.motor.DCMotorJoint`)."""
-        cid, body = self.client_id, self.body_id
-        states = p.getJointStates(body, self._movable_indices, physicsClientId=cid)
-        q = [s[0] for s in states]
-        dq = [s[1] for s in states]
-        bias = p.calculateInverseDynamics(
-            body, q, dq, self._zero_accelerations, physicsClientId=cid
-        )
-        dt = self.time_step
-        driven = [
-            joint.drive_step(q[slot], dq[slot], -bias[slot], dt)
-            for joint, slot in zip(self._motors, self._motor_slots, strict=True)
-        ]
-        indices = self._motor_indices
-        p.setJointMotorControlArray(
-            body,
-            indices,
-            p.VELOCITY_CONTROL,
-            targetVelocities=[0.0] * len(indices),
-            forces=[budget for _, budget in driven],
-            physicsClientId=cid,
-        )
-        torques = [torque for torque, _ in driven]
-        p.setJointMotorControlArray(
-            body, indices, p.TORQUE_CONTROL, forces=torques, physicsClientId=cid
-        )
 
     def _pace(self) -> None:
         now = time.perf_counter()
@@ -387,7 +305,7 @@ class PyBulletWorld:
             joint = DCMotorJoint(
                 self, info, direction, mounting_offset_ticks, physics, initial_angle, servo
             )
-            if not self._motors:  # the gearbox's friction is all the damping there is
+            if not self._motors.joints:  # the gearbox's friction is all the damping there is
                 p.changeDynamics(
                     self.body_id,
                     -1,
@@ -395,9 +313,7 @@ class PyBulletWorld:
                     angularDamping=0.0,
                     physicsClientId=self.client_id,
                 )
-            self._motors.append(joint)
-            self._motor_slots.append(self._movable_indices.index(info.index))
-            self._motor_indices.append(info.index)
+            self._motors.add(joint, info.index)
         else:
             joint = PyBulletJoint(
                 self, info, direction, mounting_offset_ticks, physics, initial_angle, backlash

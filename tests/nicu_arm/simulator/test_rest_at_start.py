@@ -14,8 +14,8 @@ from hal.bus import Bus
 from hal.control_table import control_table
 from nicu_arm.robot_config import RobotConfig, known_robots, load_robot
 from nicu_arm.simulator.hardware import SimPort, build_virtual_hardware
+from nicu_arm.simulator.rest import REST_TOLERANCE_RAD, settle
 from nicu_arm.simulator.spec import SERVOS, Servo
-from nicu_arm.simulator.world import REST_TOLERANCE_RAD
 
 
 @contextmanager
@@ -72,7 +72,7 @@ def test_a_world_that_does_not_come_to_rest_is_reported(caplog: pytest.LogCaptur
         world = hardware.pybullet_world()
         world.set_joint_angles({"shaft": -math.pi / 2})
         with caplog.at_level(logging.WARNING, logger="nicu_arm.simulator.world"):
-            stepped = world.settle(limit=0.6)
+            stepped = settle(world, limit=0.6)
         assert stepped == pytest.approx(0.6)
         assert world.time == 0.0
     assert "not at rest after 0.6 s of simulated time: joint shaft" in caplog.text
@@ -84,6 +84,6 @@ def test_a_world_at_rest_steps_one_window(servo: Servo) -> None:
     with build_virtual_hardware(load_robot("pendulum-mx64"), servo=servo) as hardware:
         world = hardware.pybullet_world()
         before = world.joint_angle("shaft")
-        assert world.settle(window=0.2) == pytest.approx(0.2)
+        assert settle(world, window=0.2) == pytest.approx(0.2)
         world.advance(1.0)
         assert abs(world.joint_angle("shaft") - before) <= REST_TOLERANCE_RAD
