@@ -8,16 +8,19 @@ from hypothesis import strategies as st
 from protocols import over_protocols
 from wires import BAUD, WIRES, Status, Wire
 
+from hal.errors import ServoChecksumError
 from hal.virtual import VirtualBus, VirtualServo
 
 CHUNK_REPLIES_NEVER_COLLIDE = {1.0: False, 2.0: True}
 """Whether the replies to one chunk of random bytes always parse as status packets. Replies
-collide on the wire as on a real bus wherever a packet ends before an earlier one's reply has.
-On 2.0 a status packet can be longer than the shortest instruction, so back-to-back packets
-(the whole stream) collide, one chunk's do not. On 1.0 a packet with a bad checksum can hold
-another header, which the servo finds again a few bytes later, so even one chunk's two replies
-collide (``ff ff 01 02 ff ff 01 02 00 00``, found by this test): there every reply that arrives
-whole (its checksum right) must be well formed, and nothing may raise."""
+collide on the wire as on a real bus wherever a packet ends before an earlier one's reply has
+(a servo that is answering does not hear the bus, but the others do). On 2.0 a status packet
+can be longer than the shortest instruction, so back-to-back packets (the whole stream) collide,
+one chunk's do not. On 1.0 a packet with a bad checksum can hold another header, which the
+servos find again a few bytes later, so one chunk's two replies collide when two servos answer
+(``ff ff 01 02 ff ff 02 02 00 00``): there every reply that arrives whole (its checksum right)
+must be well formed, and nothing may raise."""
+
 
 fuzz = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -76,11 +79,15 @@ def whole_replies(wire: Wire, sent: bytes) -> list[Status]:
 
 
 def test_colliding_replies_are_told_apart_from_whole_ones() -> None:
-    """The 1.0 stream this test found: two replies collide, neither arrives whole."""
+    """A 1.0 packet with a bad checksum that holds servo 2's header: servo 1 answers the first,
+    servo 2 the one it finds inside, and the two replies collide; the same with one servo, which
+    does not hear the bus while it answers, gives one whole reply."""
     wire = WIRES[1.0]
-    sent = wire.answer(make_bus(wire), bytes.fromhex("ffff0102ffff01020000"))
-    assert sent == bytes.fromhex("ffff010210ffec") + bytes.fromhex("ff010210ec")
+    sent = wire.answer(make_bus(wire), bytes.fromhex("ffff0102ffff02020000"))
+    assert sent == bytes.fromhex("ffff010210ffecff020210eb")
     assert whole_replies(wire, sent) == []
+    alone = wire.answer(make_bus(wire), bytes.fromhex("ffff0102ffff01020000"))
+    assert whole_replies(wire, alone) == [(1, ServoChecksumError.bit, b"")]
 
 
 @over_protocols
