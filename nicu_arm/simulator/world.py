@@ -53,6 +53,7 @@ import numpy as np
 from hal.control_table import ServoPhysics
 from hal.errors import NotConnectedError
 from hal.quiet_output import quiet_output
+from nicu_arm.simulator.contacts import ignore_welded_pairs
 from nicu_arm.simulator.dc_motor import DCServo
 from nicu_arm.simulator.motor import DCMotorJoint, JointInfo, PyBulletJoint
 from nicu_arm.simulator.motor_group import DCMotorGroup
@@ -182,29 +183,7 @@ class PyBulletWorld:
                 self._hold(index)
         self._movable_indices = [info.index for info in self._info.values() if info.movable]
         self._motors = DCMotorGroup(self.client_id, self.body_id, self._movable_indices)
-        self._ignore_welded_pairs()
-
-    def _ignore_welded_pairs(self) -> None:
-        """Skip contacts between links welded to the base: they can never move apart."""
-        parent = {
-            info.index: p.getJointInfo(self.body_id, info.index, physicsClientId=self.client_id)[16]
-            for info in self._info.values()
-        }
-        by_index = {info.index: info for info in self._info.values()}
-
-        def welded(index: int) -> bool:
-            while index != -1:
-                if by_index[index].movable:
-                    return False
-                index = parent[index]
-            return True
-
-        static = [-1, *(i for i in by_index if welded(i))]
-        for a_pos, a in enumerate(static):
-            for b in static[a_pos + 1 :]:
-                p.setCollisionFilterPair(
-                    self.body_id, self.body_id, a, b, 0, physicsClientId=self.client_id
-                )
+        ignore_welded_pairs(cid, self.body_id, list(self._info.values()))
 
     # -- World -------------------------------------------------------------------------------
 
