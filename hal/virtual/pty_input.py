@@ -15,10 +15,8 @@ next exchange, as an adapter whose close drained its buffer:
   bytes written since its previous flush (a SYNC_WRITE just before the next transaction, say)
   stay.
 
-The dropped bytes are counted in :attr:`ClientInput.discarded_bytes`. The bytes written before
-the client's last input flush that stay (:attr:`ClientInput.before_flush`, the tail of a flood
-the client goes on from) still reach the bus, but the replies to them are not the client's to
-read: the server drops them (:class:`~hal.virtual.pty_server.PtyServer`).
+The dropped bytes are counted in :attr:`ClientInput.discarded_bytes`. What a flooding client
+wrote after the server last read the pty still reaches the bus after the next client opens.
 """
 
 from __future__ import annotations
@@ -58,24 +56,12 @@ class ClientInput:
         """Whether the backlog takes more bytes (else the client's writes wait)."""
         return len(self._backlog) < BACKLOG_BYTES
 
-    @property
-    def before_flush(self) -> int:
-        """Bytes at the backlog's start that the client wrote before its last input flush."""
-        return len(self._backlog) - self._since_flush
-
     def __len__(self) -> int:
         """Bytes waiting for the bus."""
         return len(self._backlog)
 
     def fill(self) -> None:
-        """Take everything the client has written, up to the backlog's room.
-
-        The pty reports an input flush before the bytes written ahead of it that the server has
-        not read yet, in one read with what the client wrote after the flush. So when a flush
-        finds bytes still waiting (a flood's tail), everything read with it counts as written
-        before it: the request the client may already have written after its flush then goes
-        unanswered (a clean timeout) rather than answered behind replies to the flood."""
-        with_flush = False  # the bytes read now came with a flush that found a backlog
+        """Take everything the client has written, up to the backlog's room."""
         while self.has_room:
             try:
                 chunk = os.read(self._fd, _READ_SIZE)
@@ -93,16 +79,14 @@ class ClientInput:
             self.connected = True
             if chunk[0] == termios.TIOCPKT_DATA:
                 self._backlog += memoryview(chunk)[1:]
-                if not with_flush:
-                    self._since_flush += len(chunk) - 1
+                self._since_flush += len(chunk) - 1
             elif chunk[0] & termios.TIOCPKT_FLUSHWRITE:
                 self._drop()
             elif chunk[0] & termios.TIOCPKT_FLUSHREAD:
                 self.input_flushes += 1
-                stale = self.before_flush  # written before the previous flush: gone
+                stale = len(self._backlog) - self._since_flush
                 self.discarded_bytes += stale
                 del self._backlog[:stale]
-                with_flush = bool(self._backlog)
                 self._since_flush = 0
 
     def take(self, max_bytes: int) -> bytes:

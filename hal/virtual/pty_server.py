@@ -128,11 +128,7 @@ class PtyServer:
         self.dropped_bytes = 0
         """Reply bytes the client did not read in time (the pty was full): lost, as on a wire."""
         self.flushed_bytes = 0
-        """Reply bytes dropped because the client flushed its input before they came: replies
-        to what it wrote before its last input flush, and in lockstep replies made while it
-        flushed."""
-        self._stale = False  # the replies on the bus answer bytes written before the last flush
-        self._flushes_seen = 0  # the client's input flushes as of the last _take
+        """Lockstep: reply bytes made while the client flushed its input, so dropped by it."""
 
     @property
     def path(self) -> str:
@@ -225,15 +221,14 @@ class PtyServer:
             self._wait_for_client(master, 0.0 if client else self._realtime_poll_timeout())
             with self.lock:
                 client.fill()
-                flushes = client.input_flushes
                 target = sim_start + time.monotonic() - wall_start
                 room = target + _REALTIME_POLL - self.bus.now  # s of wire free up to the poll
                 if client and room > 0:
                     baudrate = self._client_baudrate()
                     budget = min(_PIECE, max(1, int(room / byte_time(baudrate))))
-                    self.bus.write(self._take(budget), baudrate)
+                    self.bus.write(client.take(budget), baudrate)
                 self.bus.wait(target - self.bus.now)
-                reply = self._unless_flushed(self._fresh(self.bus.read(_READ_CHUNK)), flushes)
+                reply = self.bus.read(_READ_CHUNK)
             self._send(master, reply)
             if client and not reply and self.bus.now > target:  # the wire is busy: let it pass
                 time.sleep(min(self.bus.now - target, _REALTIME_POLL))
@@ -251,7 +246,7 @@ class PtyServer:
             mark = now
             with self.lock:
                 client.fill()
-                data = self._take(_PIECE)
+                data = client.take(_PIECE)
                 flushes = client.input_flushes
                 reply = b""
                 if data or owed >= CATCH_UP_TICK_S or self.bus.pending():
@@ -260,51 +255,16 @@ class PtyServer:
                     owed -= paid
                     if data:
                         self.bus.write(data, self._client_baudrate())
-                    reply = self._fresh(self._run_replies())
-                reply = self._unless_flushed(reply, flushes)
+                    reply = self._run_replies()
+                client.fill()
+                if reply and client.input_flushes != flushes:
+                    # the client flushed its input while these replies were made: on the wire
+                    # (lockstep runs ahead of it) they arrived before the flush, which drops them
+                    self.flushed_bytes += len(reply)
+                    reply = b""
             self._send(master, reply)
             if data or reply:  # serving is not the client's silence
                 mark = time.monotonic()
-
-    def _take(self, budget: int) -> bytes:
-        """Up to ``budget`` of the client's bytes for the bus. Those it wrote before its last
-        input flush come first and alone, and their replies are stale (:meth:`_fresh`), as are
-        those on the bus when the flush came; bytes written after the flush wait until the last
-        stale reply is off the wire."""
-        client = self._input
-        assert client is not None
-        before_flush = client.before_flush
-        flushed, self._flushes_seen = (
-            client.input_flushes != self._flushes_seen,
-            client.input_flushes,
-        )
-        if before_flush or (flushed and self.bus.pending()):
-            self._stale = True
-            return client.take(min(budget, before_flush))
-        if self._stale and self.bus.pending():
-            return b""
-        self._stale = False
-        return client.take(budget)
-
-    def _fresh(self, reply: bytes) -> bytes:
-        """``reply``, or nothing if it answers bytes written before the client's last input
-        flush: on the wire those replies come after the flush, but the client has begun a new
-        exchange and would read them as its own (a stale status packet)."""
-        if self._stale and reply:
-            self.flushed_bytes += len(reply)
-            return b""
-        return reply
-
-    def _unless_flushed(self, reply: bytes, flushes: int) -> bytes:
-        """``reply``, or nothing if the client has flushed its input since it had flushed
-        ``flushes`` times: the reply had arrived by the server's clock (lockstep runs ahead of
-        the wire; realtime reads what is due), so it came before the flush, which drops it."""
-        assert self._input is not None
-        self._input.fill()
-        if reply and self._input.input_flushes != flushes:
-            self.flushed_bytes += len(reply)
-            return b""
-        return reply
 
     def _client_baudrate(self) -> int:
         """The line speed the client set on the pty (bps); ``baudrate`` if unreadable."""

@@ -10,7 +10,6 @@ from collections.abc import Iterator
 
 import pytest
 from dynamixel_sdk import (
-    COMM_RX_TIMEOUT,
     COMM_SUCCESS,
     GroupBulkRead,
     GroupSyncRead,
@@ -124,7 +123,6 @@ def _requests(kind: str, robot: str, port: PortHandler) -> bytes:
                 handler.bulkReadTx(port, bulk.param, len(bulk.param))
     finally:
         port.writePort = write
-        port.is_using = False  # nothing was sent: the port is free for a transaction
     return sent[0]
 
 
@@ -169,69 +167,3 @@ def _ping(handler: PacketHandler, port: PortHandler) -> bool:
         return bool(handler.ping(port, SERVO)[1] == COMM_SUCCESS)
     except IndexError:
         return False
-
-
-def test_after_a_flood_a_client_is_answered_or_times_out_cleanly(robot: str) -> None:
-    """A client keeps the port open while another writes 6,000 READ(50) requests on it without
-    reading and closes it (or the client floods it itself): every transaction of the first
-    client after the flood (the SDK flushes its input before each) is answered with the right
-    data or times out as the SDK reports it, never meets a reply to a flood request (wrong data,
-    a corrupt packet, an exception inside the SDK); the third on is answered."""
-    handler = _handler(robot)
-    with PtyServer(build_kinematic_bus(load_robot(robot)), BAUD) as served:
-        port = open_port(served.path, BAUD)
-        try:
-            model, result, _ = handler.ping(port, SERVO)
-            assert result == COMM_SUCCESS
-            flooder = open_port(served.path, BAUD)
-            packet = _requests("read", robot, flooder)
-            start = time.monotonic()
-            for _ in range(6000):
-                flooder.writePort(packet)
-            assert time.monotonic() - start < 2.0
-            flooder.closePort()
-            outcomes = _after_the_flood(handler, port, model)
-            assert set(outcomes) <= {"answered", COMM_RX_TIMEOUT}, outcomes
-            assert outcomes[2:] == ["answered"] * 4, outcomes
-        finally:
-            port.closePort()
-
-
-def test_after_its_own_flood_a_client_is_answered_or_times_out_cleanly(robot: str) -> None:
-    """A client that wrote 6,000 READ(50) requests without reading goes on with the same port:
-    its transactions after the flood are answered with the right data or time out as the SDK
-    reports it, never meet a reply to a flood request; the third on is answered. Lockstep only:
-    in realtime a stale reply still reaches the client at times (docs/virtual-bus-pace.md)."""
-    handler = _handler(robot)
-    served = PtyServer(build_kinematic_bus(load_robot(robot)), BAUD)
-    served.start()
-    port = open_port(served.path, BAUD)
-    try:
-        model, result, _ = handler.ping(port, SERVO)
-        assert result == COMM_SUCCESS
-        packet = _requests("read", robot, port)
-        start = time.monotonic()
-        for _ in range(6000):
-            port.writePort(packet)
-        assert time.monotonic() - start < 2.0
-        outcomes = _after_the_flood(handler, port, model)
-        assert set(outcomes) <= {"answered", COMM_RX_TIMEOUT}, outcomes
-        assert outcomes[2:] == ["answered"] * 4, outcomes
-    finally:
-        port.closePort()
-        served.stop()
-
-
-def _after_the_flood(handler: PacketHandler, port: PortHandler, model: int) -> list[str | int]:
-    """Six transactions (PING, READ(50), ...) of servo 11: "answered" for each answered with
-    its model number (at address 0), else the SDK's result."""
-    outcomes: list[str | int] = []
-    for index in range(6):
-        if index % 2:
-            data, result, _ = handler.readTxRx(port, SERVO, 0, 50)
-            right = len(data) == 50 and data[0] | data[1] << 8 == model
-        else:
-            answer, result, _ = handler.ping(port, SERVO)
-            right = answer == model
-        outcomes.append("answered" if result == COMM_SUCCESS and right else result)
-    return outcomes
