@@ -293,7 +293,9 @@ def test_factory_reset_keeping_id_and_baud(port_2: VirtualPortHandler) -> None:
     assert P2.ph.read1ByteTxRx(port_2, 13, RETURN_DELAY_TIME) == (250, COMM_SUCCESS, 0)
 
 
-def test_group_sync_write_and_sync_read(port_2: VirtualPortHandler) -> None:
+@pytest.mark.parametrize("read_with", ["txRxPacket", "fastSyncRead"])
+def test_group_sync_write_and_sync_read(port_2: VirtualPortHandler, read_with: str) -> None:
+    """SYNC_READ, and FAST_SYNC_READ (one status packet for all), after a SYNC_WRITE."""
     write = GroupSyncWrite(port_2, P2.ph, PROFILE_VELOCITY, 4)
     for servo_id, speed in ((11, 100), (12, 200), (13, 300)):
         assert write.addParam(servo_id, speed.to_bytes(4, "little"))
@@ -301,7 +303,7 @@ def test_group_sync_write_and_sync_read(port_2: VirtualPortHandler) -> None:
     read = GroupSyncRead(port_2, P2.ph, PROFILE_VELOCITY, 4)
     for servo_id in (13, 11, 12):
         assert read.addParam(servo_id)
-    assert read.txRxPacket() == COMM_SUCCESS
+    assert getattr(read, read_with)() == COMM_SUCCESS
     assert [read.getData(i, PROFILE_VELOCITY, 4) for i in (11, 12, 13)] == [100, 200, 300]
 
 
@@ -318,15 +320,3 @@ def test_group_bulk_write_and_bulk_read(port_2: VirtualPortHandler) -> None:
     assert read.getData(13, PROFILE_VELOCITY, 4) == 77
     assert read.getData(12, LED, 1) == 1
     assert read.getData(11, 0, 2) == 1020
-
-
-def test_group_fast_sync_read(port_2: VirtualPortHandler) -> None:
-    write = GroupSyncWrite(port_2, P2.ph, PROFILE_VELOCITY, 4)
-    for servo_id, speed in ((11, 100), (12, 200), (13, 300)):
-        assert write.addParam(servo_id, speed.to_bytes(4, "little"))
-    assert write.txPacket() == COMM_SUCCESS
-    read = GroupSyncRead(port_2, P2.ph, PROFILE_VELOCITY, 4)
-    for servo_id in (13, 11, 12):
-        assert read.addParam(servo_id)
-    assert read.fastSyncRead() == COMM_SUCCESS
-    assert [read.getData(i, PROFILE_VELOCITY, 4) for i in (11, 12, 13)] == [100, 200, 300]
