@@ -393,7 +393,6 @@ class DCMotorJoint(PyBulletJoint):
         kt, resistance = servo.motor.kt_nm_per_a, servo.motor.resistance_ohm
         self._volts_gain = kt / resistance * servo.supply_voltage_v
         self._brake = kt * kt / resistance
-        self._zero_angle = self._offset  # shaft angle = direction * q + offset
 
     @property
     def duty(self) -> float:
@@ -429,7 +428,7 @@ class DCMotorJoint(PyBulletJoint):
         direction = self.direction
         velocity = direction * dq
         drive = self._drive
-        duty = self._duty = self._loop.duty(drive, direction * q + self._zero_angle, velocity, dt)
+        duty = self._duty = self._loop.duty(drive, direction * q + self._offset, velocity, dt)
         torque = 0.0
         if duty or (drive.torque_enabled and drive.max_torque > 0):  # else the bridge is open
             torque = self._volts_gain * duty - self._brake * velocity
